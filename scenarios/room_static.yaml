@@ -49,7 +49,11 @@ sensor:
 estimator:
   type: monoslam
   landmark: inverse_scaling
-  prior: {inverse_depth_mean: 0.3, inverse_depth_sigma: 0.3}
-  process_noise: {linear_acc: 0.3, angular_acc: 0.7}   # covers the orbit and the small hand-shake
+  # Inverse-depth prior matched to the room: features are first seen 2.3-6 m away (true w
+  # 0.16-0.44, mean 0.25 over 50 runs), and sigma = mean / 2 puts w = 0 (infinity) at 2 sigma.
+  prior: {inverse_depth_mean: 0.25, inverse_depth_sigma: 0.125}
+  # The RMS of the true acceleration (truth_cam_rates.csv, 20 s): 0.14 m/s^2 per axis for the
+  # centre (orbit plus hand-shake) and 0.41 rad/s^2 for the rotation (mostly hand-shake).
+  process_noise: {linear_acc: 0.14, angular_acc: 0.41}
   max_new_per_frame: 1
   initial: {sigma_velocity: 0.01, sigma_angular_velocity_deg: 0.5}

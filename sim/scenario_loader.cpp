@@ -872,6 +872,7 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
   r.integer("judge_after", o.judge_after, 1);
   r.number("min_match_ratio", o.min_match_ratio, closed(0, 1));
   r.number("linearity_threshold", o.linearity_threshold, above(0));
+  r.boolean("anchored", o.anchor_inverse_scaling);
   r.number("converged_ratio", o.converged_ratio, above(0));
   r.integer("full_psd_check_every", o.full_psd_check_every, 0);
   if (auto p = r.section("initial")) {

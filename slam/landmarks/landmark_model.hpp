@@ -23,9 +23,10 @@ struct CameraPoseQ {
   Eigen::Vector4d q_wc{1, 0, 0, 0};
 };
 
-enum class LandmarkKind { InverseScaling, InverseDepth, Xyz };
+enum class LandmarkKind { InverseScaling, InverseDepth, Xyz, AnchoredInverseScaling };
 
-/// Name used in configuration and outputs: "inverse_scaling", "inverse_depth", "xyz".
+/// Name used in configuration and outputs: "inverse_scaling", "inverse_depth", "xyz",
+/// "anchored_inverse_scaling".
 std::string landmarkKindName(LandmarkKind k);
 
 /// Prior used by undelayed initialisation along the viewing ray. For inverse scaling and
@@ -60,7 +61,7 @@ class LandmarkModel {
  public:
   virtual ~LandmarkModel() = default;
   virtual LandmarkKind kind() const = 0;
-  /// Number of parameters (4, 6, 3).
+  /// Number of parameters (4, 6, 3, 7).
   virtual int size() const = 0;
 
   /// Undelayed initialisation from pixel uv with pixel noise sigma_px [px] seen from pose T.

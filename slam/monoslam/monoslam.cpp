@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "slam/geometry/quaternion.hpp"
+#include "slam/landmarks/anchored_inverse_scaling.hpp"
 #include "slam/landmarks/inverse_depth.hpp"
 
 namespace slam {
@@ -132,6 +133,7 @@ void MonoSlam::update(const Frame& frame) {
   if (!checkHealthy(frame.index)) return;
 
   switchLinearInverseDepth();
+  releaseAnchors();
 
   // Delete features that keep failing to match (Davison 2007: fewer than half of the
   // predicted matches after a trial period). Known-target points stay.
@@ -175,6 +177,22 @@ void MonoSlam::switchLinearInverseDepth() {
   }
 }
 
+void MonoSlam::releaseAnchors() {
+  const Eigen::Vector3d r_wc = state_.segment(camera_block_).segment<3>(CameraStateIndex::r);
+  for (auto& [id, f] : features_) {
+    if (f.kind != LandmarkKind::AnchoredInverseScaling) continue;
+    const StateBlock& b = state_.block(f.block);
+    const double sigma_w = std::sqrt(std::max(state_.P()(b.offset + 6, b.offset + 6), 0.0));
+    if (!(anchoredLinearityIndex(state_.segment(f.block), sigma_w, r_wc) < options_.linearity_threshold))
+      continue;
+    Eigen::Matrix<double, 4, 7> J;
+    const Eigen::Vector4d x = anchoredToInverseScaling(state_.segment(f.block), &J);
+    state_.transformBlock(f.block, x, J, kindTag(LandmarkKind::InverseScaling));
+    f.kind = LandmarkKind::InverseScaling;
+    ++report_.switched;
+  }
+}
+
 void MonoSlam::initialiseFeatures(const Frame& frame, const std::vector<Eigen::Vector2d>& occupied) {
   const int cols = options_.grid_cols, rows = options_.grid_rows;
   auto cellOf = [&](const Eigen::Vector2d& uv) {
@@ -199,7 +217,10 @@ void MonoSlam::initialiseFeatures(const Frame& frame, const std::vector<Eigen::V
     const double d = (m.uv - centre).squaredNorm();
     if (d < best[static_cast<std::size_t>(cell)]) best[static_cast<std::size_t>(cell)] = d, pick[static_cast<std::size_t>(cell)] = &m;
   }
-  const LandmarkModel& model = landmarkModel(options_.landmark);
+  const LandmarkKind kind = options_.landmark == LandmarkKind::InverseScaling && options_.anchor_inverse_scaling
+                                ? LandmarkKind::AnchoredInverseScaling
+                                : options_.landmark;
+  const LandmarkModel& model = landmarkModel(kind);
   const CameraPoseQ T = cameraPoseQ();
   int added = 0;
   for (const FeatureMeasurement* m : pick) {
@@ -207,7 +228,7 @@ void MonoSlam::initialiseFeatures(const Frame& frame, const std::vector<Eigen::V
     if (added >= options_.max_new_per_frame || static_cast<int>(features_.size()) >= options_.max_landmarks) break;
     const LandmarkInit init = model.initialize(cam_, T, m->uv, m->sigma, options_.prior);
     MapFeature f;
-    f.kind = options_.landmark;
+    f.kind = kind;
     f.first_frame = frame.index;
     f.block = state_.addBlockFrom(kindTag(f.kind), init.x, {{camera_block_, 0, init.J_x_cam}},
                                   init.J_x_noise * init.noise_cov * init.J_x_noise.transpose());

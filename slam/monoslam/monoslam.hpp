@@ -34,7 +34,15 @@ struct MonoSlamOptions {
   double image_margin_px = 5.0;         ///< a prediction counts as visible this far inside the border [px]
   int judge_after = 10;                 ///< predictions before a feature's match ratio is judged
   double min_match_ratio = 0.5;         ///< below it the feature is deleted (Davison 2007)
-  double linearity_threshold = 0.1;     ///< inverse depth -> XYZ switch (Civera 2008)
+  /// Civera's linearity index below which inverse depth becomes XYZ and anchored inverse
+  /// scaling becomes the world form (Civera, Davison, Montiel 2008: 0.1)
+  double linearity_threshold = 0.1;
+  /// Inverse scaling only: start each feature anchored at the camera centre it was first seen
+  /// from (7 parameters) and convert it to the 4-parameter world form once its linearity
+  /// index is below linearity_threshold. false: the world
+  /// form from the first pixel (Marzorati et al.'s original), which freezes w r0 at the
+  /// prior mean of w (docs/landmarks.md, section 5; docs/results.md measures both).
+  bool anchor_inverse_scaling = true;
   double converged_ratio = 0.1;         ///< converged: largest position sd below this fraction of the distance
   int full_psd_check_every = 0;         ///< every k-th frame also test P by LDLT (0: never; O(n^3))
 };
@@ -120,6 +128,7 @@ class MonoSlam {
   CameraPoseQ cameraPoseQ() const;
   void normaliseQuaternion();
   void switchLinearInverseDepth();
+  void releaseAnchors();
   void initialiseFeatures(const Frame& frame, const std::vector<Eigen::Vector2d>& occupied);
   bool checkHealthy(int frame);
 

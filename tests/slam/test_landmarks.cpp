@@ -1,5 +1,5 @@
-// Tests of slam/landmarks: every Jacobian of the three parametrizations (inverse scaling,
-// inverse depth, XYZ) against central differences on the raw 7 camera components and the
+// Tests of slam/landmarks: every Jacobian of the four parametrizations (inverse scaling,
+// anchored inverse scaling, inverse depth, XYZ) against central differences on the raw 7 camera components and the
 // landmark parameters, at ordinary and hard points (w = 0, tiny, negative; image corners;
 // |q| = 1.01; camera at the origin and 2.5 km away; azimuth at +-pi), and the properties that
 // tie the models together (re-projection of an initialisation, same pixel for the same
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "slam/geometry/numeric_diff.hpp"
+#include "slam/landmarks/anchored_inverse_scaling.hpp"
 #include "slam/landmarks/inverse_depth.hpp"
 #include "slam/landmarks/inverse_scaling.hpp"
 #include "slam/landmarks/landmark_model.hpp"
@@ -24,7 +25,7 @@ namespace {
 
 const double kPi = std::acos(-1.0);
 const LandmarkKind kKinds[] = {LandmarkKind::InverseScaling, LandmarkKind::InverseDepth,
-                               LandmarkKind::Xyz};
+                               LandmarkKind::Xyz, LandmarkKind::AnchoredInverseScaling};
 
 Vec7 camVector(const CameraPoseQ& T) {
   Vec7 c;
@@ -137,6 +138,10 @@ Eigen::VectorXd paramSteps(LandmarkKind k, const Eigen::VectorXd& x, const Camer
   for (Eigen::Index i = 0; i < x.size(); ++i) h(i) = 1e-6 * std::max(1.0, std::abs(x(i)));
   if (k == LandmarkKind::InverseScaling) h(3) = 1e-6 / std::max(1.0, T.r_wc.norm());
   if (k == LandmarkKind::InverseDepth) h(5) = 1e-6 / std::max(1.0, (x.head<3>() - T.r_wc).norm());
+  if (k == LandmarkKind::AnchoredInverseScaling) {
+    h.head<3>().setConstant(1e-6 * std::max(1.0, x.head<3>().norm()) / std::max(1.0, std::abs(x(6))));
+    h(6) = 1e-6 / std::max(1.0, (x.head<3>() - T.r_wc).norm());
+  }
   return h;
 }
 
@@ -175,6 +180,13 @@ std::vector<TestLandmark> testLandmarks(LandmarkKind k, const Pinhole& cam) {
     x << -2.0, 0.5, 0.3, 0.0;  // at infinity along world -x
     out.push_back({"explicit w = 0", x});
   }
+  if (k == LandmarkKind::AnchoredInverseScaling) {
+    Eigen::VectorXd x(7);
+    x << 1.5, -2.0, 0.7, -2.0, 0.5, 0.3, 0.0;  // at infinity along world -x, anchor away from the origin
+    out.push_back({"explicit w = 0", x});
+    x(6) = 0.4;
+    out.push_back({"explicit w = 0.4", x});
+  }
   return out;
 }
 
@@ -184,6 +196,8 @@ TEST_CASE("landmark kinds have their names, sizes and models", "[landmarks][unit
   CHECK(landmarkKindName(LandmarkKind::InverseScaling) == "inverse_scaling");
   CHECK(landmarkKindName(LandmarkKind::InverseDepth) == "inverse_depth");
   CHECK(landmarkKindName(LandmarkKind::Xyz) == "xyz");
+  CHECK(landmarkKindName(LandmarkKind::AnchoredInverseScaling) == "anchored_inverse_scaling");
+  CHECK(landmarkModel(LandmarkKind::AnchoredInverseScaling).size() == 7);
   CHECK(landmarkModel(LandmarkKind::InverseScaling).size() == 4);
   CHECK(landmarkModel(LandmarkKind::InverseDepth).size() == 6);
   CHECK(landmarkModel(LandmarkKind::Xyz).size() == 3);
@@ -337,7 +351,7 @@ TEST_CASE("prediction ignores |q| and the pixel is invariant under scaling of th
   }
 }
 
-TEST_CASE("the three models predict the same pixel and Jacobians for the same point",
+TEST_CASE("the four models predict the same pixel and Jacobians for the same point",
           "[landmarks][unit]") {
   const Pinhole cam;
   const CameraPoseQ T_view{Vec3(1.2, -0.7, 1.5), lookingAlongX(Vec3(0.03, -0.05, 0.1))};
@@ -345,6 +359,7 @@ TEST_CASE("the three models predict the same pixel and Jacobians for the same po
   const LandmarkModel& is = landmarkModel(LandmarkKind::InverseScaling);
   const LandmarkModel& id = landmarkModel(LandmarkKind::InverseDepth);
   const LandmarkModel& xyz = landmarkModel(LandmarkKind::Xyz);
+  const LandmarkModel& ais = landmarkModel(LandmarkKind::AnchoredInverseScaling);
   for (const Vec3& p : {Vec3(6.0, -1.0, 2.0), Vec3(40.0, 3.0, -2.0), Vec3(3.0, -0.5, 1.6)}) {
     for (double scale_sign : {1.0, -1.0}) {
       INFO("p = " << p.transpose() << ", sign of w and rho " << scale_sign);
@@ -375,6 +390,19 @@ TEST_CASE("the three models predict the same pixel and Jacobians for the same po
       // Chain rule through the Euclidean point: J_uv_x = J_uv_p J_p_x.
       CHECK_MATRIX_NEAR(a.J_uv_x, c.J_uv_x * J_p_is, 1e-8);
       CHECK_MATRIX_NEAR(b.J_uv_x, c.J_uv_x * J_p_id, 1e-8);
+
+      // Anchored inverse scaling: p = x0 + X' / w, X' = w (p - x0) for w of either sign.
+      Eigen::VectorXd x_a(7);
+      x_a << x0, scale_sign * 0.7 * dp, scale_sign * 0.7;
+      Vec3 p_a;
+      Eigen::MatrixXd J_p_a;
+      REQUIRE(ais.toEuclidean(x_a, &p_a, &J_p_a));
+      CHECK_MATRIX_NEAR(p_a, p, 1e-12);
+      LandmarkPrediction d;
+      CHECK(ais.predict(cam, T_view, x_a, &d));
+      CHECK_MATRIX_NEAR(d.uv, c.uv, 1e-9);
+      CHECK_MATRIX_NEAR(d.J_uv_cam, c.J_uv_cam, 1e-8);
+      CHECK_MATRIX_NEAR(d.J_uv_x, c.J_uv_x * J_p_a, 1e-8);
     }
   }
 }
@@ -395,6 +423,12 @@ TEST_CASE("toEuclidean of an initialisation lies on the ray at the prior's dista
         const Vec3 p_c = R_wc.transpose() * (p - pose.T.r_wc);
         CHECK(p_c.z() == Approx(1.0 / w).epsilon(1e-9));        // depth along the optical axis
         CHECK_MATRIX_NEAR(p_c / p_c.z(), d_c, tol * std::abs(w));  // on the ray
+
+        const auto& ais = landmarkModel(LandmarkKind::AnchoredInverseScaling);
+        REQUIRE(ais.toEuclidean(ais.initialize(cam, pose.T, uv, 1.0, priorWith(LandmarkKind::AnchoredInverseScaling, w)).x, &p));
+        const Vec3 a_c = R_wc.transpose() * (p - pose.T.r_wc);
+        CHECK(a_c.z() == Approx(1.0 / w).epsilon(1e-9));
+        CHECK_MATRIX_NEAR(a_c / a_c.z(), d_c, tol * std::abs(w));
 
         const auto& id = landmarkModel(LandmarkKind::InverseDepth);
         REQUIRE(id.toEuclidean(id.initialize(cam, pose.T, uv, 1.0, priorWith(LandmarkKind::InverseDepth, w)).x, &p));
@@ -430,6 +464,9 @@ TEST_CASE("toEuclidean Jacobians match central differences", "[landmarks][jacobi
       {LandmarkKind::InverseDepth, {1.0, 2.0, -0.5, kPi, 0.3, -0.4}, 1e-6},
       {LandmarkKind::InverseDepth, {1.0, 2.0, -0.5, -kPi + 1e-9, 1.5, 1e-3}, 1e-10},
       {LandmarkKind::Xyz, {4.0, -1.0, 2.0}, 1e-6},
+      {LandmarkKind::AnchoredInverseScaling, {1.0, 2.0, -0.5, 0.3, -1.2, 0.8, 0.5}, 1e-6},
+      {LandmarkKind::AnchoredInverseScaling, {1.0, 2.0, -0.5, 0.3, -1.2, 0.8, -0.25}, 1e-6},
+      {LandmarkKind::AnchoredInverseScaling, {1.0, 2.0, -0.5, 0.3, -1.2, 0.8, 1e-3}, 1e-10},
   };
   for (const Case& c : cases) {
     const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(c.x.data(), static_cast<Eigen::Index>(c.x.size()));
@@ -612,4 +649,63 @@ TEST_CASE("inverse depth linearity index follows Civera's L_d", "[landmarks][uni
   // At infinity the index is infinite: never switch.
   x(5) = 0.0;
   CHECK(std::isinf(inverseDepthLinearityIndex(x, 0.01, Vec3(0.0, 1.0, 0.0))));
+}
+
+TEST_CASE("anchored inverse scaling converts to the world form with the same point and pixel",
+          "[landmarks][jacobian]") {
+  const Pinhole cam;
+  const auto& ais = landmarkModel(LandmarkKind::AnchoredInverseScaling);
+  const auto& is = landmarkModel(LandmarkKind::InverseScaling);
+  const CameraPoseQ T_view{Vec3(1.2, -0.7, 1.5), lookingAlongX(Vec3(0.03, -0.05, 0.1))};
+  for (const NamedPose& pose : testPoses()) {
+    for (double w : {0.5, -0.3, 0.0, 2.0}) {
+      INFO("anchor " << pose.name << ", w " << w);
+      Eigen::VectorXd x(7);
+      x << pose.T.r_wc, 3.0, -0.4, 0.6, w;  // a ray along ~+x from the anchor
+      Eigen::Matrix<double, 4, 7> J;
+      const Eigen::Vector4d y = anchoredToInverseScaling(x, &J);
+      CHECK(y(3) == w);
+      // The same pixel from another camera (w = 0 too: a direction is a direction).
+      LandmarkPrediction a, b;
+      const bool fa = ais.predict(cam, T_view, x, &a), fb = is.predict(cam, T_view, y, &b);
+      CHECK(fa == fb);
+      if (fa) CHECK_MATRIX_NEAR(a.uv, b.uv, 1e-9 * std::max(1.0, pose.T.r_wc.norm()));
+      if (w != 0.0) {
+        Vec3 p, q;
+        REQUIRE(ais.toEuclidean(x, &p));
+        REQUIRE(is.toEuclidean(y, &q));
+        CHECK_MATRIX_NEAR(p, q, 1e-12 * std::max(1.0, p.norm()));
+      }
+      const Eigen::VectorXd steps = Eigen::VectorXd::Constant(7, 1e-6 * std::max(1.0, pose.T.r_wc.norm()));
+      double tol = 0.0;
+      const Eigen::MatrixXd J_num = numericJacobianSteps(
+          [](const Eigen::VectorXd& v) { return Eigen::VectorXd(anchoredToInverseScaling(v)); }, x, steps,
+          EuclideanMinus{}, 1e-7, &tol);
+      CHECK_MATRIX_NEAR(J, J_num, tol);
+    }
+  }
+}
+
+TEST_CASE("anchored inverse scaling linearity index is that of the equivalent inverse depth point",
+          "[landmarks][unit]") {
+  // Anchor a, direction m, distance 1 / rho: inverse depth [a, theta, phi, rho] and anchored
+  // [a, s m, s rho] for any scale s > 0 are the same point with the same sigma of the
+  // inverse distance once sigma_w = s sigma_rho.
+  const Vec3 a(0.5, -1.0, 0.3);
+  const double theta = 0.4, phi = -0.2, rho = 0.15, sigma_rho = 0.01;
+  Eigen::VectorXd x_id(6);
+  x_id << a, theta, phi, rho;
+  const Vec3 m = inverseDepthDirection(theta, phi);
+  for (double s : {1.0, 3.7, 0.02}) {
+    Eigen::VectorXd x(7);
+    x << a, s * m, s * rho;
+    for (const Vec3& r_wc : {a, Vec3(2.0, 1.0, 0.0), Vec3(-3.0, 4.0, 1.0)}) {
+      INFO("scale " << s << ", camera " << r_wc.transpose());
+      CHECK(anchoredLinearityIndex(x, s * sigma_rho, r_wc) ==
+            Approx(inverseDepthLinearityIndex(x_id, sigma_rho, r_wc)).epsilon(1e-12));
+    }
+  }
+  Eigen::VectorXd x(7);
+  x << a, m, 0.0;
+  CHECK(std::isinf(anchoredLinearityIndex(x, 0.01, Vec3::Zero())));  // at infinity
 }

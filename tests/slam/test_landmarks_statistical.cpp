@@ -123,7 +123,8 @@ TEST_CASE("full initial covariance (camera, pixel, prior) matches sampled initia
   Eigen::Matrix<double, 7, 1> sigma_cam;
   sigma_cam << 0.02, 0.02, 0.02, 0.003, 0.003, 0.003, 0.003;
   const Eigen::MatrixXd P_cam = sigma_cam.cwiseAbs2().asDiagonal();
-  for (LandmarkKind k : {LandmarkKind::InverseScaling, LandmarkKind::InverseDepth, LandmarkKind::Xyz}) {
+  for (LandmarkKind k : {LandmarkKind::InverseScaling, LandmarkKind::InverseDepth, LandmarkKind::Xyz,
+                         LandmarkKind::AnchoredInverseScaling}) {
     INFO(kindName(k));
     const LandmarkModel& model = landmarkModel(k);
     const Vec2 uv(100.3, 400.7);
@@ -156,5 +157,56 @@ TEST_CASE("full initial covariance (camera, pixel, prior) matches sampled initia
     const double nees = meanNees(samples, init.x, P);
     CHECK(nees == Approx(dim).margin(5.0 * std::sqrt(2.0 * dim / kSamples) + 0.02 * dim));
     CHECK_FALSE(meanNees(samples, init.x, 1.21 * P) == Approx(dim).margin(5.0 * std::sqrt(2.0 * dim / kSamples) + 0.02 * dim));
+  }
+}
+
+TEST_CASE("with a wide prior the anchored initialisation stays exact where the world form does not",
+          "[landmarks][statistical]") {
+  // The prior of the scenarios, w = 0.5 +- 0.5 1/m, and a camera known to 2 cm. Anchored:
+  // r0 = r_wc, X' = R d, w = prior, every component linear in what it comes from (only the
+  // rotation is nonlinear, and 0.003 is small), so the sampled landmarks match the
+  // linearised covariance and their mean NEES is 7. World form X' = R d + w r_wc: the
+  // product dw dr_wc is dropped, the covariance misses sigma_w^2 P_r in the X' block and
+  // the mean NEES leaves its interval. (Seeds fixed; N = 20000; tolerances as in the file
+  // header.)
+  const Pinhole cam;
+  const CameraPoseQ T = testPose();
+  const double sigma_px = 0.8;
+  LandmarkPrior prior;
+  prior.inverse_depth_mean = 0.5;
+  prior.inverse_depth_sigma = 0.5;
+  Eigen::Matrix<double, 7, 1> sigma_cam;
+  sigma_cam << 0.02, 0.02, 0.02, 0.003, 0.003, 0.003, 0.003;
+  const Eigen::MatrixXd P_cam = sigma_cam.cwiseAbs2().asDiagonal();
+  for (LandmarkKind k : {LandmarkKind::AnchoredInverseScaling, LandmarkKind::InverseScaling}) {
+    INFO(kindName(k));
+    const LandmarkModel& model = landmarkModel(k);
+    const Vec2 uv(100.3, 400.7);
+    const LandmarkInit init = model.initialize(cam, T, uv, sigma_px, prior);
+    const Eigen::MatrixXd P = init.J_x_cam * P_cam * init.J_x_cam.transpose() +
+                              init.J_x_noise * init.noise_cov * init.J_x_noise.transpose();
+    Rng rng(0x1A2D0200ull + static_cast<unsigned>(k));
+    Eigen::MatrixXd samples(model.size(), kSamples);
+    for (int i = 0; i < kSamples; ++i) {
+      CameraPoseQ Ti = T;
+      for (int j = 0; j < 3; ++j) Ti.r_wc(j) += sigma_cam(j) * rng.normal();
+      for (int j = 0; j < 4; ++j) Ti.q_wc(j) += sigma_cam(3 + j) * rng.normal();
+      const Vec2 uv_noisy(uv.x() + sigma_px * rng.normal(), uv.y() + sigma_px * rng.normal());
+      LandmarkPrior pi = prior;
+      pi.inverse_depth_mean = prior.inverse_depth_mean + prior.inverse_depth_sigma * rng.normal();
+      samples.col(i) = model.initialize(cam, Ti, uv_noisy, sigma_px, pi).x;
+    }
+    const double dim = model.size();
+    const double margin = 5.0 * std::sqrt(2.0 * dim / kSamples) + 0.02 * dim;
+    const double nees = meanNees(samples, init.x, P);
+    const bool matches = covarianceMatches(empiricalCovariance(samples), P);
+    if (k == LandmarkKind::AnchoredInverseScaling) {
+      CHECK(matches);
+      CHECK(nees == Approx(dim).margin(margin));
+    } else {
+      // The entries still agree to 5 % of the largest (the sigma_w r_wc direction dominates);
+      // the NEES, which weighs every direction, shows the missing term: ~6.4 instead of 4.
+      CHECK(nees > dim + margin);
+    }
   }
 }
