@@ -156,24 +156,20 @@ TEST_CASE("a run's files are deterministic to the byte, timing.json aside", "[mo
 
 TEST_CASE("inverse scaling features start anchored and become the world form once linear; the world form from the first pixel is inconsistent",
           "[monoslam][statistical]") {
-  // The wall scene with a floor target (spanning depth), constant velocity, small process
-  // noise, one new feature a frame; 20 runs (run indices 0-19, seed 1). The default
-  // (anchored) keeps the camera ANEES inside its two-sided 99.9% band at frames 30, 60 and
-  // 90 (size 0.1% per check); the world form from the first pixel (anchored: false), which
-  // freezes w r_wc at the prior mean, spends most of frames 30-90 above its 95% band
-  // (fewer than half inside, where a consistent filter has about 95%) with a pooled ANEES
-  // at least 20% above the anchored one's (docs/results.md has the 50-run figures).
-  const std::vector<std::string> common = {
-      "world.target.points=[[-0.5,2.95,0.8],[0.0,2.95,0.8],[0.5,2.95,0.8],[-0.5,2.95,1.5],[0.0,2.95,1.5],[0.5,2.95,1.5],[-0.4,1.0,0],[0.4,1.0,0],[-0.8,2.0,0],[0.8,2.0,0]]",
-      "estimator.prior.inverse_depth_mean=0.3", "estimator.prior.inverse_depth_sigma=0.15",
-      "estimator.process_noise.linear_acc=0.05", "estimator.process_noise.angular_acc=0.05",
-      "estimator.max_new_per_frame=1", "estimator.initial.sigma_velocity=0.01",
-      "estimator.initial.sigma_angular_velocity_deg=0.5"};
+  // scenarios/wall_translate.yaml: constant velocity in front of a wall and the floor, a
+  // target spanning depth, small process noise, one new feature a frame; 20 runs (run
+  // indices 0-19, seed 1). The default (anchored) keeps the camera ANEES inside its two-sided
+  // 99.9% band at frames 30, 60 and 90 (size 0.1% per check); the world form from the first
+  // pixel (anchored: false), which freezes w r_wc at the prior mean, spends most of frames
+  // 30-90 above its 95% band (fewer than half inside, where a consistent filter has about
+  // 95%) with a pooled ANEES at least 20% above the anchored one's (docs/results.md has the
+  // 50-run figures).
   double anchored_anees = 0.0;
   for (bool anchored : {true, false}) {
-    std::vector<std::string> o = common;
-    o.push_back(std::string("estimator.anchored=") + (anchored ? "true" : "false"));
-    const sim::Scenario s = wall(o);
+    const sim::LoadResult lr = sim::loadScenarioFile(SLAMBOT_SOURCE_DIR "/scenarios/wall_translate.yaml",
+                                                     {std::string("estimator.anchored=") + (anchored ? "true" : "false")});
+    for (const auto& e : lr.errors) FAIL(sim::formatDiagnostic(e));
+    const sim::Scenario& s = *lr.scenario;
     sim::AneesAccumulator acc(6, 0.999), acc95(6, 0.95);
     int switched = 0;
     for (int run = 0; run < 20; ++run) {
