@@ -26,16 +26,15 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # Boost.Math (header-only): chi-square quantiles
 
-# Version string compiled into outputs (summary.json): project version plus the git
-# commit when the source is a git checkout.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE SLAMBOT_GIT_COMMIT
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(SLAMBOT_GIT_COMMIT)
-  set(SLAMBOT_VERSION_STRING "${PROJECT_VERSION}+${SLAMBOT_GIT_COMMIT}")
-else()
-  set(SLAMBOT_VERSION_STRING "${PROJECT_VERSION}")
-endif()
+# Version string compiled into outputs (summary.json): project version plus the git commit
+# (and ".dirty" when tracked files differ from it), refreshed at every build by
+# cmake/write_version.cmake so that outputs never carry a stale commit.
+set(SLAMBOT_VERSION_FILE ${CMAKE_BINARY_DIR}/generated/slambot_version.inc)
+add_custom_target(slambot_version ALL
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${SLAMBOT_VERSION_FILE}
+          -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/write_version.cmake
+  BYPRODUCTS ${SLAMBOT_VERSION_FILE}
+  COMMENT "slambot version string")
 
 # One library per folder; the link lines enforce slam <- render <- sim <- tools.
 file(GLOB_RECURSE SLAM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/slam/*.cpp)
@@ -50,7 +49,8 @@ target_link_libraries(render PUBLIC slam)
 file(GLOB_RECURSE SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/sim/*.cpp)
 add_library(sim STATIC ${SIM_SOURCES})
 target_link_libraries(sim PUBLIC render nlohmann_json::nlohmann_json Boost::headers PRIVATE box2d::box2d yaml-cpp)
-target_compile_definitions(sim PRIVATE SLAMBOT_VERSION="${SLAMBOT_VERSION_STRING}")
+target_include_directories(sim PRIVATE ${CMAKE_BINARY_DIR}/generated)
+add_dependencies(sim slambot_version)
 
 file(GLOB SLAMBOT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/slambot/*.cpp)
 add_executable(slambot ${SLAMBOT_CLI_SOURCES})

@@ -2,7 +2,10 @@
 # 0.3 m, 1.7 m tall, 30 features each): one at constant velocity, one on a waypoint loop,
 # one on a random walk. The camera walks a smooth loop through the room with hand-shake.
 # For: MonoSLAM with and without moving-feature classification (MonoSLAMBOT), classifier
-# recall and precision; the default scenario of tools/demo.
+# recall and precision; the default scenario of tools/demo. Its static part alone is
+# consistent (20 runs of 20 s with the walkers' features removed: 0.94 of frames in band);
+# with the walkers' features mapped as if static, MonoSLAM fails (pose ANEES in the
+# hundreds): the case the classifier exists for (docs/results.md).
 name: room_walkers
 duration: 20.0
 seed: 7
@@ -22,6 +25,14 @@ camera:
     rotation_deg: 0.3
     band_hz: [0.5, 5]
 world:
+  # A known target in view at the start (camera at (-2.5, -1.5) looking 30 deg left of +x):
+  # four floor points 3.4-4.3 m away, three on the north wall and three on the east wall,
+  # 4.9-6.5 m away, so that it spans depth and fixes frame and scale.
+  target:
+    points: [[0.3, 0.5, 0.0], [1.1, -0.8, 0.0], [0.2, 1.2, 0.0], [1.2, -0.3, 0.0],
+             [0.6, 2.95, 1.9], [1.1, 2.95, 0.8], [2.4, 2.95, 1.7],
+             [3.95, -0.8, 1.5], [3.95, 0.0, 2.4], [3.95, -0.6, 1.0]]
+    sigma_mm: 1.0
   walls:
     - {name: south, from: [-4, -3], to: [4, -3]}
     - {name: east,  from: [4, -3],  to: [4, 3]}
@@ -67,3 +78,13 @@ sensor:
   max_depth: 20
   occlusion: true
   pixel_sigma_px: 1.0
+estimator:
+  type: monoslam
+  landmark: inverse_scaling
+  # Features are first seen 3-8 m away: mean inverse depth about 0.2, 2 sigma reaching 0.
+  prior: {inverse_depth_mean: 0.2, inverse_depth_sigma: 0.1}
+  # The RMS of the true acceleration (truth_cam_rates.csv): 0.71 m/s^2 per axis for the
+  # centre and 2.4 rad/s^2 for the rotation, mostly the 1.5 mm / 0.3 deg hand-shake.
+  process_noise: {linear_acc: 0.7, angular_acc: 2.4}
+  max_new_per_frame: 1
+  initial: {sigma_velocity: 0.01, sigma_angular_velocity_deg: 0.5}

@@ -10,9 +10,7 @@
 #include "sim/simulation.hpp"
 #include "slam/geometry/quaternion.hpp"
 
-#ifndef SLAMBOT_VERSION
-#define SLAMBOT_VERSION "unknown"
-#endif
+#include "slambot_version.inc"  // generated at build time: #define SLAMBOT_VERSION "..."
 
 namespace sim {
 

@@ -68,7 +68,7 @@ TEST_CASE("summary.json agrees with the files it describes", "[simulate][scenari
   CHECK(nlohmann::json::parse(slurp(out / "summary.json")) == j);
   CHECK(j["frames"] == 31);
   CHECK(j["scenario_hash"] == sim::scenarioHash(s));
-  CHECK(j["static_points"] == 360);
+  CHECK(j["static_points"] == 370);  // 240 + 40 + 80 generated, 10 target points
   CHECK(j["moving_points"] == 90);
 
   std::ifstream meas(out / "measurements.csv"), mt(out / "measurement_truth.csv");
