@@ -1,6 +1,9 @@
 // MonoSLAM filter time per frame against map size (25 .. 400 inverse-scaling features, 30
-// observed a frame; and 50 features with 10 observed), with a dense matrix product of the covariance update's size measured
-// in the same run as the baseline, and the growth exponent from a log-log fit.
+// observed a frame; and 50 features with 10 observed), with a dense matrix product of the
+// covariance update's size measured in the same run as the baseline, and the growth exponent
+// from a log-log fit. The series uses the 4-parameter world form, the size of a map whose
+// features have been converted (the steady state); the rows marked anchored keep every
+// feature in its 7-parameter anchored form (a map of young features, the worst case).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Dense>
@@ -40,6 +43,7 @@ slam::Frame frameOf(const slam::Pinhole& cam, const std::vector<Eigen::Vector3d>
 void BM_MonoSlamFrame(benchmark::State& state) {
   const int n_features = static_cast<int>(state.range(0));
   const int observed = static_cast<int>(state.range(1));
+  const bool anchored = state.range(2) != 0;
   slam::Pinhole cam;
   const auto pts = gridPoints(n_features);
   slam::MonoSlamOptions o;
@@ -49,6 +53,7 @@ void BM_MonoSlamFrame(benchmark::State& state) {
   o.grid_cols = 40;
   o.grid_rows = 30;
   o.judge_after = 1 << 30;  // never delete: the map size is what is measured
+  o.anchor_inverse_scaling = anchored;  // the grid gives no parallax: anchored features stay anchored
   slam::MonoSlam::InitialCamera ic;
   slam::MonoSlam filter(cam, o, ic);
   // Fill the map: the first frames see every point.
@@ -84,6 +89,7 @@ void BM_MonoSlamFrame(benchmark::State& state) {
   state.counters["state_dim"] = n;
   state.counters["dense_product_us"] = product_s * 1e6;
   state.counters["observed"] = observed;
+  state.counters["anchored"] = anchored;
 }
 
 // Console output plus the ratio of each frame time to its dense product and the growth
@@ -96,18 +102,19 @@ class FitReporter : public benchmark::ConsoleReporter {
       if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
       const double seconds = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
       rows_.push_back({r.counters.at("features"), r.counters.at("observed"), r.counters.at("state_dim"),
-                       seconds * 1e9, r.counters.at("dense_product_us") * 1e3});
+                       seconds * 1e9, r.counters.at("dense_product_us") * 1e3, r.counters.at("anchored") != 0});
     }
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\n%10s %10s %10s %16s %18s %10s\n", "features", "observed", "state", "frame [us]",
+    std::printf("\n%10s %10s %10s %10s %16s %18s %10s\n", "features", "observed", "form", "state", "frame [us]",
                 "dense product [us]", "ratio");
     double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0;
     for (const Row& r : rows_) {
-      std::printf("%10.0f %10.0f %10.0f %16.1f %18.1f %10.2f\n", r.features, r.observed, r.dim, r.frame_ns / 1e3,
-                  r.product_ns / 1e3, r.frame_ns / r.product_ns);
-      if (r.observed != 30) continue;  // the fit is over the map-size series
+      std::printf("%10.0f %10.0f %10s %10.0f %16.1f %18.1f %10.2f\n", r.features, r.observed,
+                  r.anchored ? "anchored" : "world", r.dim, r.frame_ns / 1e3, r.product_ns / 1e3,
+                  r.frame_ns / r.product_ns);
+      if (r.observed != 30 || r.anchored) continue;  // the fit is over the map-size series
       const double x = std::log(r.dim), y = std::log(r.frame_ns);
       sx += x, sy += y, sxx += x * x, sxy += x * y, m += 1;
     }
@@ -119,6 +126,7 @@ class FitReporter : public benchmark::ConsoleReporter {
  private:
   struct Row {
     double features, observed, dim, frame_ns, product_ns;
+    bool anchored;
   };
   std::vector<Row> rows_;
 };
@@ -128,7 +136,8 @@ class FitReporter : public benchmark::ConsoleReporter {
 // Map-size series with 30 observed features, and the size of the reference MATLAB toolbox
 // figure (about 50 mapped points, 10 updates a frame).
 BENCHMARK(BM_MonoSlamFrame)
-    ->Args({25, 30})->Args({50, 30})->Args({100, 30})->Args({200, 30})->Args({400, 30})->Args({50, 10})
+    ->Args({25, 30, 0})->Args({50, 30, 0})->Args({100, 30, 0})->Args({200, 30, 0})->Args({400, 30, 0})
+    ->Args({50, 10, 0})->Args({50, 10, 1})->Args({100, 30, 1})
     ->Unit(benchmark::kMicrosecond);
 
 int main(int argc, char** argv) {
