@@ -1,0 +1,102 @@
+#pragma once
+// Bearing-only tracker (BOT) of one moving feature: a robocentric EKF whose state is the
+// feature's position in inverse scaling in the CURRENT camera frame plus its velocity,
+// x = [X' Y' Z' w | v], p_c = [X' Y' Z'] / w, v = the target's world velocity written in
+// current-camera coordinates. The camera's ego-motion between frames moves the state (and
+// its uncertainty enters the tracker); the measurement is the pixel K proj([X' Y' Z']).
+// Derivations: docs/bot.md.
+
+#include <Eigen/Core>
+
+#include "slam/geometry/pinhole.hpp"
+#include "slam/geometry/se3.hpp"
+
+namespace slam {
+
+using Vec7 = Eigen::Matrix<double, 7, 1>;
+using Mat7 = Eigen::Matrix<double, 7, 7>;
+
+/// Index of each part of the tracker state.
+struct BotStateIndex {
+  static constexpr int X = 0;  ///< X' Y' Z' (3)
+  static constexpr int w = 3;  ///< inverse scale (1)
+  static constexpr int v = 4;  ///< velocity (3) [m/s], current-camera coordinates
+};
+
+/// Camera motion from frame k to frame k+1 as it acts on coordinates: p_{c,k+1} = R p_{c,k} + T,
+/// i.e. R = R_wc(k+1)^T R_wc(k), T = R_wc(k+1)^T (t_wc(k) - t_wc(k+1)). Its uncertainty, when
+/// there is one, is a 6x6 covariance of the pose perturbation of docs/geometry.md applied to
+/// (R, T): (R Exp(dtheta), T + dT), tau = [dT ; dtheta].
+struct EgoMotion {
+  Mat3 R = Mat3::Identity();
+  Vec3 T = Vec3::Zero();   ///< [m]
+  double dt = 0.0;         ///< time from frame k to k+1 [s], > 0
+  Mat6 cov = Mat6::Zero(); ///< covariance of [dT ; dtheta]; zero for a known camera
+};
+
+/// The ego-motion between two camera poses T_wc(k) = a, T_wc(k+1) = b (no uncertainty).
+EgoMotion egoMotionBetween(const SE3& T_wc_a, const SE3& T_wc_b, double dt);
+
+struct BotOptions {
+  double inverse_depth_mean = 0.25;   ///< prior mean of w at initialisation [1/m]; 1 / typical depth along the optical axis
+  double inverse_depth_sigma = 0.125; ///< its sd [1/m]; >= mean / 2 so that w = 0 (infinity) is within 2 sigma
+  double sigma_velocity = 1.0;        ///< prior sd of each velocity component [m/s]; covers walking speeds
+  double sigma_acc = 0.1;             ///< target acceleration sd per axis [m/s^2] (constant-velocity model)
+  double gate_probability = 0.999;    ///< individual-compatibility gate (chi-square, 2 dof)
+};
+
+/// One step of the model with its Jacobians (all optional):
+///   X'+ = R (X' + w (v dt + a dt^2 / 2)) + w T,   w+ = w,   v+ = R (v + a dt),
+/// a the target's acceleration over the step (process noise, zero mean). J_x (7x7) w.r.t.
+/// the state, J_m (7x6) w.r.t. the ego-motion perturbation [dT ; dtheta], J_a (7x3) w.r.t. a.
+Vec7 botPredict(const Vec7& x, const EgoMotion& m, const Eigen::Vector3d& a, Mat7* J_x = nullptr,
+                Eigen::Matrix<double, 7, 6>* J_m = nullptr, Eigen::Matrix<double, 7, 3>* J_a = nullptr);
+
+/// Pixel of the tracker state: uv = project(cam, X'), J_uv_x (2x7; zero on w and v).
+/// Returns false when the point is not in front of the camera: sign(w) Z' <= 0 (sign(0) = +1).
+bool botMeasure(const Pinhole& cam, const Vec7& x, Eigen::Vector2d* uv,
+                Eigen::Matrix<double, 2, 7>* J_uv_x = nullptr);
+
+/// The tracked point in the world: p_w = t_wc + R_wc X'/w, v_w = R_wc v, as y = [p_w ; v_w]
+/// with J_y_x (6x7) and J_y_pose (6x6, w.r.t. the camera pose perturbation [dp ; dtheta]).
+/// Returns false when |w| <= 1e-10 |X'| (at infinity: no finite point).
+bool botToWorld(const Vec7& x, const SE3& T_wc, Vec6* y, Eigen::Matrix<double, 6, 7>* J_y_x = nullptr,
+                Mat6* J_y_pose = nullptr);
+
+/// The tracker: state, covariance, initialisation, predict and update.
+class BearingOnlyTracker {
+ public:
+  /// Undelayed initialisation from pixel uv with pixel sd sigma_px: X' = backProject(uv)
+  /// (z = 1, so 1/w is the depth along the optical axis), w = options.inverse_depth_mean,
+  /// v = v0; P block-diagonal from the pixel noise, inverse_depth_sigma and sigma_velocity.
+  BearingOnlyTracker(const Pinhole& cam, const BotOptions& options, const Eigen::Vector2d& uv, double sigma_px,
+                     const Eigen::Vector3d& v0 = Eigen::Vector3d::Zero());
+  /// A tracker from a given state and covariance (tests, other initialisations).
+  BearingOnlyTracker(const Pinhole& cam, const BotOptions& options, const Vec7& x, const Mat7& P);
+
+  /// Propagate through the ego-motion m: P <- J_x P J_x^T + J_a Q_a J_a^T + J_m m.cov J_m^T,
+  /// Q_a = sigma_acc^2 I3.
+  void predict(const EgoMotion& m);
+
+  struct UpdateResult {
+    bool in_front = true;   ///< false: the prediction is behind the camera (nothing applied)
+    bool accepted = false;  ///< passed the gate and was fused
+    double chi2 = 0.0;      ///< nu^T S^-1 nu of the innovation (2 dof)
+    bool ok = true;         ///< false: S not positive definite (nothing applied)
+  };
+  /// Gate the pixel uv (sd sigma_px) and fuse it; P stays symmetric.
+  UpdateResult update(const Eigen::Vector2d& uv, double sigma_px);
+
+  const Vec7& x() const { return x_; }
+  const Mat7& P() const { return P_; }
+  /// Finite, symmetric within 1e-9 relative, non-negative diagonal.
+  bool healthy() const;
+
+ private:
+  Pinhole cam_;
+  BotOptions options_;
+  Vec7 x_;
+  Mat7 P_;
+};
+
+}  // namespace slam
