@@ -62,7 +62,7 @@ struct Track {
 };
 
 // Hand-shake: sums of sinusoids at several frequencies (0.9 to 6.1 Hz), each axis peaking at
-// about `amp` (translation [m]) or `amp` (rotation [rad]).
+// about `amp`, [m] for the translation, [rad] for the rotation (a rotation vector).
 Vec3 shakeTranslation(double t, double amp) {
   const double w = 2.0 * kPi;
   return amp * Vec3(0.6 * std::sin(w * 1.3 * t + 0.4) + 0.4 * std::sin(w * 4.7 * t + 2.0),
@@ -82,14 +82,15 @@ const Vec3 kTargetStart(0.4, 4.0, 1.2);
 const Vec3 kTargetVelocity(0.6, 0.05, 0.0);
 const Vec3 kCameraStart(0.0, 0.0, 1.5);
 
-// Builds a track from a camera pose as a function of time.
-Track makeTrack(int frames, const std::function<SE3(double)>& pose) {
+// Builds a track from a camera pose as a function of time and the target's start and velocity.
+Track makeTrack(int frames, const std::function<SE3(double)>& pose, const Vec3& target_start = kTargetStart,
+                const Vec3& target_velocity = kTargetVelocity) {
   Track tr;
-  tr.v_w = kTargetVelocity;
+  tr.v_w = target_velocity;
   for (int k = 0; k < frames; ++k) {
     const double t = k * kDt;
     tr.T_wc.push_back(pose(t));
-    tr.p_w.push_back(kTargetStart + kTargetVelocity * t);
+    tr.p_w.push_back(target_start + target_velocity * t);
     REQUIRE(tr.pc(k).z() > 0.5);  // in front of the camera all along
   }
   return tr;
@@ -125,7 +126,8 @@ Track acceleratingCamera(int frames) {
   });
 }
 
-// Camera driving a circle of radius 10 m at 0.5 m/s, turning left with its heading.
+// Camera moving sideways (along its own x axis) on a circle of radius 10 m at 0.5 m/s, its
+// orientation turning with the direction of travel (0.05 rad/s, left).
 Track turningCamera(int frames) {
   return makeTrack(frames, [](double t) {
     const double r = 10.0;
@@ -509,5 +511,447 @@ TEST_CASE("the QR accumulator equals an SVD of the explicitly stacked matrix", "
 // ---------------------------------------------------------------------------------------
 // 4. The posterior Cramér-Rao bound
 
-TEST_CASE("explore pcrb figures", "[.][explore]") {
+namespace {
+
+// The PCRB scene: a camera sweeping sideways at 1 m/s past a target 4 m ahead that walks
+// at 0.4 m/s, weaving back and forth along its optical axis with amplitude `weave` [m] at
+// 0.5 Hz (peak acceleration weave * pi^2 m/s^2). Without the weave the camera moves at
+// constant velocity and the track is not observable.
+Track sweepTrack(int frames, double weave) {
+  return makeTrack(
+      frames,
+      [weave](double t) {
+        SE3 T;
+        T.R = lookingAlongY() * so3Exp(Vec3(0.0, 0.0, 0.05 * t));
+        T.t = kCameraStart + Vec3(1.0 * t, weave * std::sin(kPi * t), 0.0);
+        return T;
+      },
+      Vec3(0.3, 4.0, 1.2), Vec3(0.4, 0.0, 0.05));
+}
+
+Vec6 trueState(const Track& tr, int k) {
+  Vec6 z;
+  z << tr.pc(k), tr.vc(k);
+  return z;
+}
+
+// Tracker options with a prior narrow enough for an EKF to be nearly linear (depth sd 8 cm
+// at 4 m, 2 %; velocity sd 0.1 m/s), and a slowly accelerating target (0.02 m/s^2).
+BotOptions narrowPrior() {
+  BotOptions o;
+  o.inverse_depth_sigma = 0.005;
+  o.sigma_velocity = 0.1;
+  o.sigma_acc = 0.02;
+  return o;
+}
+
+// One step of the target, written out from the model (independent of
+// cartesianTargetPredict): p+ = R (p + v dt + a dt^2/2) + T, v+ = R (v + a dt).
+Vec6 stepTarget(const Vec6& z, const EgoMotion& m, const Vec3& a) {
+  Vec6 next;
+  next << m.R * (z.head<3>() + z.tail<3>() * m.dt + 0.5 * m.dt * m.dt * a) + m.T, m.R * (z.tail<3>() + a * m.dt);
+  return next;
+}
+
+// Its Jacobians, also written out: F = [[R, R dt], [0, R]], G = [R dt^2/2 ; R dt] and, for
+// the ego-motion perturbation (R Exp(dtheta), T + dT), J_m = [[I, -R [p + v dt]x], [0, -R [v]x]].
+Mat6 transitionOf(const EgoMotion& m) {
+  Mat6 F = Mat6::Zero();
+  F.topLeftCorner<3, 3>() = m.R;
+  F.topRightCorner<3, 3>() = m.R * m.dt;
+  F.bottomRightCorner<3, 3>() = m.R;
+  return F;
+}
+Eigen::Matrix<double, 6, 3> noiseInputOf(const EgoMotion& m) {
+  Eigen::Matrix<double, 6, 3> G;
+  G << 0.5 * m.dt * m.dt * m.R, m.dt * m.R;
+  return G;
+}
+Mat6 egoJacobianOf(const Vec6& z, const EgoMotion& m) {
+  Mat6 J = Mat6::Zero();
+  J.topLeftCorner<3, 3>() = Mat3::Identity();
+  J.topRightCorner<3, 3>() = -m.R * hat(z.head<3>() + z.tail<3>() * m.dt);
+  J.bottomRightCorner<3, 3>() = -m.R * hat(z.tail<3>());
+  return J;
+}
+
+// A^-1 of a symmetric positive definite A by Cholesky.
+Mat6 spdInverseForTest(const Mat6& A) { return Eigen::LLT<Mat6>(A).solve(Mat6::Identity()); }
+
+// The smallest eigenvalue of the symmetric A, relative to the largest |eigenvalue| of B: a
+// Loewner-order test A >= 0 up to rounding of matrices the size of B.
+double minEigRelative(const Mat6& A, const Mat6& B) {
+  const Eigen::SelfAdjointEigenSolver<Mat6> ea(0.5 * (A + A.transpose()));
+  const Eigen::SelfAdjointEigenSolver<Mat6> eb(0.5 * (B + B.transpose()));
+  return ea.eigenvalues()(0) / eb.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+// The bound along a track: prior at frame 0 (the initialising pixel), then predict and
+// update for frames 1..n-1 when fuse(k) says so. Bounds per frame.
+std::vector<Mat6> boundAlong(const Track& tr, const Pinhole& cam, const BotOptions& opt, double sigma_px,
+                             const std::function<bool(int)>& fuse = [](int) { return true; },
+                             std::vector<Mat6>* information = nullptr) {
+  PosteriorCrb crb(cam, botPriorCartesian(cam, opt, tr.pc(0), sigma_px), opt.sigma_acc);
+  std::vector<Mat6> out{crb.bound()};
+  if (information != nullptr) {
+    information->assign(1, crb.information());
+  }
+  for (int k = 1; k < tr.frames(); ++k) {
+    crb.predict(egoBetween(tr.T_wc[k - 1], tr.T_wc[k], kDt));
+    if (fuse(k)) {
+      crb.update(tr.pc(k), sigma_px);
+    }
+    out.push_back(crb.bound());
+    if (information != nullptr) {
+      information->push_back(crb.information());
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("Cartesian target step: Jacobians against central differences", "[observability][jacobian]") {
+  // Ordinary turn, no turn (angle 0), a turn of exactly pi, a frame interval of 0.5 s, with
+  // and without acceleration; the ego-motion is perturbed as the tracker does,
+  // (R Exp(dtheta), T + dT), tau = [dT ; dtheta].
+  const std::vector<Mat3> rotations = {so3Exp(Vec3(0.02, -0.05, 0.01)), Mat3::Identity(), rotX(kPi),
+                                       so3Exp(Vec3(1.0, 0.5, -0.7))};
+  for (const Mat3& R : rotations) {
+    for (double dt : {kDt, 0.5}) {
+      for (const Vec3& a : {Vec3::Zero().eval(), Vec3(0.3, -0.2, 0.5)}) {
+        EgoMotion m;
+        m.R = R;
+        m.T = Vec3(0.03, -0.01, 0.02);
+        m.dt = dt;
+        Vec6 z;
+        z << 0.4, -0.3, 4.0, 0.5, 0.1, -0.2;
+        Mat6 J_z;
+        Mat6 J_m;
+        Eigen::Matrix<double, 6, 3> J_a;
+        const Vec6 next = cartesianTargetPredict(z, m, a, &J_z, &J_m, &J_a);
+        CHECK_CLOSE(next, stepTarget(z, m, a), 1e-14 * next.norm());
+
+        const auto of_z = [&](const Vec6& zz) -> Eigen::VectorXd { return cartesianTargetPredict(zz, m, a); };
+        const auto of_a = [&](const Vec3& aa) -> Eigen::VectorXd { return cartesianTargetPredict(z, m, aa); };
+        const auto of_tau = [&](const Vec6& tau) -> Eigen::VectorXd {
+          EgoMotion mp = m;
+          mp.R = m.R * so3Exp(tau.tail<3>());
+          mp.T = m.T + tau.head<3>();
+          return cartesianTargetPredict(z, mp, a);
+        };
+        CHECK_MATRIX_NEAR(J_z, numericJacobian(of_z, z), 1e-8);
+        CHECK_MATRIX_NEAR(J_a, numericJacobian(of_a, a), 1e-8);
+        CHECK_MATRIX_NEAR(J_m, numericJacobian(of_tau, Vec6::Zero().eval()), 1e-8);
+      }
+    }
+  }
+}
+
+TEST_CASE("botPriorCartesian is the tracker's initial covariance mapped through its Jacobian",
+          "[observability][jacobian]") {
+  // The tracker's initialisation as a function of its noise, (uv, w) -> p_c = backProject(uv) / w,
+  // differentiated numerically at the truth: at the principal point, at an image corner, near
+  // (0.3 m) and far (30 m).
+  const Pinhole cam;
+  BotOptions opt;
+  const double sigma_px = 0.8;
+  const std::vector<Vec3> points = {Vec3(0.0, 0.0, 4.0), Vec3(0.4, 0.3, 4.0), Vec3(-0.19, -0.14, 0.3),
+                                    Vec3(19.0, 14.0, 30.0)};
+  for (const Vec3& p : points) {
+    CAPTURE(p.transpose());
+    const Vec3 noise0(project(cam, p).x(), project(cam, p).y(), 1.0 / p.z());
+    const auto init = [&](const Vec3& n) -> Eigen::VectorXd { return backProject(cam, n.head<2>()) / n.z(); };
+    const Eigen::MatrixXd J = numericJacobian(init, noise0, 1e-7);
+    const Eigen::Vector3d sd(sigma_px, sigma_px, opt.inverse_depth_sigma);
+    const Eigen::MatrixXd expected = J * sd.cwiseAbs2().asDiagonal() * J.transpose();
+    const Mat6 P = botPriorCartesian(cam, opt, p, sigma_px);
+    const Mat3 P_pos = P.topLeftCorner<3, 3>();
+    const Mat3 P_vel = P.bottomRightCorner<3, 3>();
+    CHECK_MATRIX_NEAR(P_pos, expected, 1e-6 * expected.norm());
+    CHECK(P.topRightCorner<3, 3>().isZero(0.0));
+    CHECK_MATRIX_NEAR(P_vel, opt.sigma_velocity * opt.sigma_velocity * Mat3::Identity(), 0.0);
+  }
+}
+
+TEST_CASE("botPriorCartesian matches sampled initialisations", "[observability][statistical]") {
+  // N = 20000 initialisations (seed 401): pixel noise on the true pixel, w ~ N(w_true,
+  // sigma_w) with sigma_w = 1 % of w_true so that X'/w is linear to 1e-4. Whitened by the
+  // prior, the sample covariance of p_c must be I: each entry has standard error
+  // <= sqrt(2 / N) = 0.01, the tolerance 0.05 is five of those. A prior 10 % too wide in
+  // standard deviation (diagonal 1 / 1.21) must fail the same test.
+  const Pinhole cam;
+  const Vec3 p_true(0.7, -0.4, 5.0);
+  BotOptions opt;
+  opt.inverse_depth_sigma = 0.01 / p_true.z();
+  const double sigma_px = 1.0;
+  const int N = 20000;
+  Rng rng(401);
+  const Vec2 uv_true = project(cam, p_true);
+  Eigen::MatrixXd samples(3, N);
+  for (int i = 0; i < N; ++i) {
+    const Vec2 uv = uv_true + Vec2(rng.normal(0, sigma_px), rng.normal(0, sigma_px));
+    const double w = 1.0 / p_true.z() + rng.normal(0, opt.inverse_depth_sigma);
+    samples.col(i) = backProject(cam, uv) / w;
+  }
+  const Eigen::Vector3d mean = samples.rowwise().mean();
+  const Eigen::MatrixXd centred = samples.colwise() - mean;
+  const Eigen::Matrix3d C = centred * centred.transpose() / (N - 1);
+  const Mat3 P = botPriorCartesian(cam, opt, p_true, sigma_px).topLeftCorner<3, 3>();
+  const auto whitened = [&](const Mat3& Pm) -> Mat3 {
+    const Eigen::LLT<Mat3> llt(Pm);
+    const Mat3 A = llt.matrixL().solve(C);
+    return llt.matrixL().solve(A.transpose());
+  };
+  CHECK_MATRIX_NEAR(whitened(P), Mat3::Identity(), 0.05);
+  CHECK((whitened(1.21 * P) - Mat3::Identity()).cwiseAbs().maxCoeff() > 0.05);
+}
+
+TEST_CASE("the information recursion is the inverse of a Kalman covariance recursion at the truth",
+          "[observability][unit]") {
+  // Kalman covariance form, F, Q and H taken at the true states (written out in this file):
+  //   P- = F P F^T + sigma_acc^2 G G^T + J_m Sigma_m J_m^T,  K = P- H^T S^-1,  P = P- - K H P-.
+  // By the matrix inversion lemma P^-1 = (P-)^-1 + H^T R^-1 H, the information recursion.
+  // The camera weaves and turns, and every third ego-motion carries a covariance.
+  const Pinhole cam;
+  const BotOptions opt;  // the tracker's defaults: wide prior, sigma_acc 0.1 m/s^2
+  const double sigma_px = 1.0;
+  const Track tr = sweepTrack(60, 0.5);
+  Mat6 P = botPriorCartesian(cam, opt, tr.pc(0), sigma_px);
+  PosteriorCrb crb(cam, P, opt.sigma_acc);
+  CHECK_MATRIX_NEAR(crb.bound(), P, 1e-12 * P.norm());
+  for (int k = 1; k < tr.frames(); ++k) {
+    EgoMotion m = egoBetween(tr.T_wc[k - 1], tr.T_wc[k], kDt);
+    if (k % 3 == 0) {
+      Vec6 sd;
+      sd << 1e-3, 2e-3, 1e-3, 2e-4, 1e-4, 3e-4;
+      m.cov = sd.cwiseAbs2().asDiagonal();
+      m.cov(0, 4) = m.cov(4, 0) = 0.5 * sd(0) * sd(4);
+    }
+    const Vec6 z_prev = trueState(tr, k - 1);
+    const Mat6 F = transitionOf(m);
+    const Eigen::Matrix<double, 6, 3> G = noiseInputOf(m);
+    const Mat6 Jm = egoJacobianOf(z_prev, m);
+    P = F * P * F.transpose() + opt.sigma_acc * opt.sigma_acc * G * G.transpose() + Jm * m.cov * Jm.transpose();
+    Eigen::Matrix<double, 2, 3> Hp;
+    project(cam, tr.pc(k), &Hp);
+    Eigen::Matrix<double, 2, 6> H = Eigen::Matrix<double, 2, 6>::Zero();
+    H.leftCols<3>() = Hp;
+    const Eigen::Matrix2d S = H * P * H.transpose() + sigma_px * sigma_px * Eigen::Matrix2d::Identity();
+    const Eigen::Matrix<double, 6, 2> K = Eigen::LLT<Eigen::Matrix2d>(S).solve(H * P).transpose();
+    P = P - K * (H * P);
+    P = 0.5 * (P + P.transpose());
+
+    crb.predict(m, z_prev);
+    crb.update(tr.pc(k), sigma_px);
+    CAPTURE(k);
+    const Mat6 B = crb.bound();
+    // Relative to each entry's scale: the bound spans 1e-6 (lateral) to 1 (velocity).
+    const Vec6 scale = P.diagonal().cwiseSqrt();
+    const Mat6 rel = scale.cwiseInverse().asDiagonal() * (B - P) * scale.cwiseInverse().asDiagonal();
+    CHECK(rel.cwiseAbs().maxCoeff() < 1e-9);
+    CHECK(std::sqrt(B.topLeftCorner<3, 3>().trace()) == Approx(crb.positionRmseBound()).epsilon(1e-14));
+    CHECK(std::sqrt(B.bottomRightCorner<3, 3>().trace()) == Approx(crb.velocityRmseBound()).epsilon(1e-14));
+  }
+  CHECK(crb.positionRmseBound() < 0.5 * std::sqrt(botPriorCartesian(cam, opt, tr.pc(0), sigma_px).topLeftCorner<3, 3>().trace()));
+}
+
+TEST_CASE("with a known camera predict(m) and predict(m, z) agree", "[observability][unit]") {
+  const Pinhole cam;
+  const BotOptions opt;
+  const Track tr = sweepTrack(10, 0.5);
+  const Mat6 P0 = botPriorCartesian(cam, opt, tr.pc(0), 1.0);
+  PosteriorCrb a(cam, P0, opt.sigma_acc);
+  PosteriorCrb b(cam, P0, opt.sigma_acc);
+  for (int k = 1; k < tr.frames(); ++k) {
+    const EgoMotion m = egoBetween(tr.T_wc[k - 1], tr.T_wc[k], kDt);
+    a.predict(m);
+    b.predict(m, trueState(tr, k - 1));
+    a.update(tr.pc(k), 1.0);
+    b.update(tr.pc(k), 1.0);
+  }
+  CHECK_MATRIX_NEAR(a.information(), b.information(), 0.0);
+}
+
+TEST_CASE("the bound decreases with every bearing of an observable track", "[observability][unit]") {
+  const Pinhole cam;
+  const double sigma_px = 1.0;
+  const Track tr = sweepTrack(90, 0.5);
+
+  SECTION("without process noise the information on the first state grows with every bearing") {
+    // sigma_acc = 0: z_k = Phi_k z_0 exactly, so Phi_k^T J_k Phi_k is the information on z_0
+    // from the prior and bearings 1..k. It can only grow (Loewner order), and the bound on
+    // the first position must fall strictly while the track stays observable.
+    BotOptions opt;
+    opt.sigma_acc = 0.0;
+    std::vector<Mat6> info;
+    boundAlong(tr, cam, opt, sigma_px, [](int) { return true; }, &info);
+    Mat6 Phi = Mat6::Identity();
+    Mat6 previous = info[0];
+    double previous_rmse = std::sqrt(spdInverseForTest(previous).topLeftCorner<3, 3>().trace());
+    for (int k = 1; k < tr.frames(); ++k) {
+      Phi = transitionOf(egoBetween(tr.T_wc[k - 1], tr.T_wc[k], kDt)) * Phi;
+      const Mat6 J0 = Phi.transpose() * info[k] * Phi;
+      CAPTURE(k);
+      CHECK(minEigRelative(J0 - previous, J0) > -1e-12);
+      const double rmse = std::sqrt(spdInverseForTest(J0).topLeftCorner<3, 3>().trace());
+      CHECK(rmse < previous_rmse);
+      previous = J0;
+      previous_rmse = rmse;
+    }
+  }
+
+  SECTION("with process noise more bearings give a smaller bound at every frame") {
+    const BotOptions opt;
+    const std::vector<Mat6> every = boundAlong(tr, cam, opt, sigma_px);
+    const std::vector<Mat6> half = boundAlong(tr, cam, opt, sigma_px, [](int k) { return k % 2 == 0; });
+    const std::vector<Mat6> none = boundAlong(tr, cam, opt, sigma_px, [](int) { return false; });
+    for (int k = 1; k < tr.frames(); ++k) {
+      CAPTURE(k);
+      CHECK(minEigRelative(half[k] - every[k], half[k]) > -1e-12);
+      CHECK(minEigRelative(none[k] - half[k], none[k]) > -1e-12);
+    }
+    // Twice the bearings: the final position bound 0.82 x (measured), not 1/sqrt(2), because
+    // the target's acceleration keeps erasing what older bearings said.
+    CHECK(std::sqrt(every.back().topLeftCorner<3, 3>().trace()) <
+          0.9 * std::sqrt(half.back().topLeftCorner<3, 3>().trace()));
+  }
+}
+
+TEST_CASE("the bound of an unobservable track stays at the prior, an observable one falls",
+          "[observability][unit]") {
+  // The sweep without weave is a constant-velocity camera (rank 5): the bearings never pin
+  // the depth down, and the position bound after 3 s stays at the prior's level (measured
+  // 1.2 x the prior's trace: process noise adds more than the bearings remove). With 0.5 m of
+  // weave it falls to 0.09 x.
+  const Pinhole cam;
+  const BotOptions opt = narrowPrior();
+  const double sigma_px = 0.3;
+  for (double weave : {0.0, 0.5}) {
+    CAPTURE(weave);
+    const Track tr = sweepTrack(91, weave);
+    const std::vector<Mat6> b = boundAlong(tr, cam, opt, sigma_px);
+    const double ratio = b.back().topLeftCorner<3, 3>().trace() / b.front().topLeftCorner<3, 3>().trace();
+    if (weave == 0.0) {
+      CHECK(ratio > 0.8);
+      CHECK(rankStats(tr, 4).last.rank == 5);
+    } else {
+      CHECK(ratio < 0.15);
+      CHECK(rankStats(tr, 4).last.rank == 6);
+    }
+  }
+}
+
+namespace {
+
+// Mean squared errors of a Cartesian EKF over Monte Carlo runs, with their standard errors.
+struct McResult {
+  std::vector<double> mse_p, mse_v;  // per frame, position [m^2] and velocity [m^2/s^2]
+  std::vector<double> se_p, se_v;    // standard errors of those means
+};
+
+// The EKF of the Monte Carlo test, z = [p_c ; v_c], written here from the model: each run
+// draws the initial estimate from N(z_true, P0) (the prior the bound starts from), the
+// target's accelerations from N(0, sigma_acc^2 I) and the pixel noise from N(0, sigma_px^2 I),
+// each from its own stream (seed 2024, run index, stream name). The camera is known.
+McResult runMonteCarlo(const Track& tr, const Pinhole& cam, const BotOptions& opt, double sigma_px, int runs) {
+  const int n = tr.frames();
+  McResult r;
+  std::vector<double> s2p(n, 0.0), s2v(n, 0.0);
+  r.mse_p.assign(n, 0.0);
+  r.mse_v.assign(n, 0.0);
+  const Mat6 P0 = botPriorCartesian(cam, opt, tr.pc(0), sigma_px);
+  const Mat6 L0 = Eigen::LLT<Mat6>(P0).matrixL();
+  for (int run = 0; run < runs; ++run) {
+    Rng rng_init(2024, run, "pcrb-mc/init");
+    Rng rng_acc(2024, run, "pcrb-mc/acceleration");
+    Rng rng_px(2024, run, "pcrb-mc/pixel");
+    Vec6 z = trueState(tr, 0);
+    Vec6 noise;
+    for (int i = 0; i < 6; ++i) {
+      noise(i) = rng_init.normal();
+    }
+    Vec6 zh = z + L0 * noise;
+    Mat6 P = P0;
+    for (int k = 0; k < n; ++k) {
+      if (k > 0) {
+        const EgoMotion m = egoBetween(tr.T_wc[k - 1], tr.T_wc[k], kDt);
+        const Vec3 a(rng_acc.normal(0, opt.sigma_acc), rng_acc.normal(0, opt.sigma_acc),
+                     rng_acc.normal(0, opt.sigma_acc));
+        z = stepTarget(z, m, a);
+        zh = stepTarget(zh, m, Vec3::Zero());
+        const Mat6 F = transitionOf(m);
+        const Eigen::Matrix<double, 6, 3> G = noiseInputOf(m);
+        P = F * P * F.transpose() + opt.sigma_acc * opt.sigma_acc * G * G.transpose();
+        const Vec2 uv = project(cam, z.head<3>()) + Vec2(rng_px.normal(0, sigma_px), rng_px.normal(0, sigma_px));
+        Eigen::Matrix<double, 2, 3> Hp;
+        const Vec2 uv_pred = project(cam, zh.head<3>(), &Hp);
+        Eigen::Matrix<double, 2, 6> H = Eigen::Matrix<double, 2, 6>::Zero();
+        H.leftCols<3>() = Hp;
+        const Eigen::Matrix2d S = H * P * H.transpose() + sigma_px * sigma_px * Eigen::Matrix2d::Identity();
+        const Eigen::Matrix<double, 6, 2> K = Eigen::LLT<Eigen::Matrix2d>(S).solve(H * P).transpose();
+        zh += K * (uv - uv_pred);
+        P = P - K * (H * P);
+        P = 0.5 * (P + P.transpose());
+      }
+      const double ep = (zh - z).head<3>().squaredNorm();
+      const double ev = (zh - z).tail<3>().squaredNorm();
+      r.mse_p[k] += ep;
+      r.mse_v[k] += ev;
+      s2p[k] += ep * ep;
+      s2v[k] += ev * ev;
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    r.mse_p[k] /= runs;
+    r.mse_v[k] /= runs;
+    r.se_p.push_back(std::sqrt((s2p[k] / runs - r.mse_p[k] * r.mse_p[k]) / (runs - 1)));
+    r.se_v.push_back(std::sqrt((s2v[k] / runs - r.mse_v[k] * r.mse_v[k]) / (runs - 1)));
+  }
+  return r;
+}
+
+// The Monte Carlo comparison: the weaving sweep (91 frames, 3 s, 0.5 m weave, target at 4 m),
+// pixel sd 0.3 px, the narrow prior. At the checked frames the EKF's MSE of position and of
+// velocity (traces) must be at most (1 + excess) times the bound plus three standard errors,
+// and at least the bound minus three standard errors. A bound from a pixel sd 30 % too small
+// must fail the upper test at the last frame, so the check is not vacuous.
+void checkEkfAgainstBound(int runs, double excess) {
+  const Pinhole cam;
+  const BotOptions opt = narrowPrior();
+  const double sigma_px = 0.3;
+  const Track tr = sweepTrack(91, 0.5);
+  const std::vector<Mat6> bound = boundAlong(tr, cam, opt, sigma_px);
+  const McResult mc = runMonteCarlo(tr, cam, opt, sigma_px, runs);
+  for (int k : {0, 1, 5, 15, 30, 45, 60, 90}) {
+    const double bp = bound[k].topLeftCorner<3, 3>().trace();
+    const double bv = bound[k].bottomRightCorner<3, 3>().trace();
+    CAPTURE(runs, k, bp, mc.mse_p[k], mc.se_p[k], bv, mc.mse_v[k], mc.se_v[k]);
+    CHECK(mc.mse_p[k] >= bp - 3.0 * mc.se_p[k]);
+    CHECK(mc.mse_v[k] >= bv - 3.0 * mc.se_v[k]);
+    CHECK(mc.mse_p[k] <= (1.0 + excess) * bp + 3.0 * mc.se_p[k]);
+    CHECK(mc.mse_v[k] <= (1.0 + excess) * bv + 3.0 * mc.se_v[k]);
+  }
+  const double wrong = boundAlong(tr, cam, opt, 0.7 * sigma_px).back().topLeftCorner<3, 3>().trace();
+  CHECK(mc.mse_p.back() > (1.0 + excess) * wrong + 3.0 * mc.se_p.back());
+}
+
+}  // namespace
+
+TEST_CASE("a nearly linear EKF reaches the bound (Monte Carlo, 5000 runs)", "[observability][statistical]") {
+  // N = 5000 runs, seeds (2024, run, stream); the standard error of an MSE trace is about
+  // 2 % of the bound (position) and 1-2 % (velocity). Measured MSE / bound at frames 0, 1, 5,
+  // 15, 30, 45, 60, 90: position 1.022 1.022 1.028 1.044 1.054 1.069 0.980 0.989, velocity
+  // 0.987 1.000 0.998 1.039 1.039 1.052 0.998 1.003. The [slow] test below (20000 runs) puts
+  // the EKF's true excess at 3 % at most (frame 45), the cost of linearising at its estimate
+  // while the depth is still uncertain; 5 % allows for it. The bound of a pixel sd 30 % too
+  // small is beaten by a factor 1.43, far outside the tolerance.
+  checkEkfAgainstBound(5000, 0.05);
+}
+
+TEST_CASE("a nearly linear EKF reaches the bound (Monte Carlo, 20000 runs)", "[observability][statistical][slow]") {
+  // N = 20000 runs, same seeds; standard error about 1 %. Measured MSE / bound at the same
+  // frames: position 0.998 0.999 1.005 1.018 1.023 1.031 0.987 1.010, velocity 0.996 0.999
+  // 1.004 1.016 1.017 1.029 1.000 1.005.
+  checkEkfAgainstBound(20000, 0.04);
 }
