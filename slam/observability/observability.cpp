@@ -70,9 +70,10 @@ ObservabilityReport ObservabilityAccumulator::report(const Vec7* reference) cons
     d(i) = out.column_norms(i) > 0.0 ? 1.0 / out.column_norms(i) : 1.0;
   }
 
-  // O D and R D have the same singular values and right singular vectors.
-  const Mat7 RD = R_ * d.asDiagonal();
-  const Eigen::JacobiSVD<Mat7> svd(RD, Eigen::ComputeFullV);
+  // O D and R D have the same singular values and right singular vectors. (Dynamic size:
+  // the fixed-size 7x7 JacobiSVD trips a false -Wmaybe-uninitialized in GCC 12.)
+  const Eigen::MatrixXd RD = R_ * d.asDiagonal();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(RD, Eigen::ComputeFullV);
   out.singular_values = svd.singularValues();
   const double s_max = out.singular_values(0);
   if (s_max > 0.0) {

@@ -28,7 +28,8 @@ Vec7 pseudoLinearState(const Eigen::Vector3d& p_c, const Eigen::Vector3d& v_c);
 struct ObservabilityOptions {
   /// Numerical rank: singular values (of the column-equilibrated O_k) above
   /// rank_tolerance times the largest count. The rounding floor of noise-free O_k is about
-  /// 1e-15 relative; see docs/observability.md for how the default was chosen.
+  /// 1e-15 relative; see docs/observability.md for how the default was chosen (measured:
+  /// floor <= 1.0e-15 over 1000 frames, weakest observable test case 1.2e-5). In (0, 1).
   double rank_tolerance = 1e-10;
 };
 
@@ -45,6 +46,8 @@ struct ObservabilityReport {
 /// Accumulates O_k along a track without storing it: a 7x7 triangular factor R_k with
 /// O_k^T O_k = R_k^T R_k, updated by Householder QR as rows arrive (O(1) per bearing, no
 /// squaring of the condition number), and the product Phi = F_{k-1} ... F_0.
+/// Feed it the TRUE (noise-free) bearings and ego-motions: the rank is a property of the
+/// geometry; noisy bearings fill the null space and give rank 7.
 class ObservabilityAccumulator {
  public:
   explicit ObservabilityAccumulator(const ObservabilityOptions& options = {});

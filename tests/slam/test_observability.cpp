@@ -257,7 +257,7 @@ TEST_CASE("pseudo-linear state and transition agree with the tracker's model", "
 
 // Figures of this section (measured, Release, x86-64), sigma_i / sigma_1 of the
 // equilibrated O_k, over every window from 4 bearings on:
-//   rounding floor (sigma_6 of the rank-5 cases, sigma_7 of all): <= 2.8e-16 at 300
+//   rounding floor (sigma_6 of the rank-5 cases, sigma_7 of all): <= 3.3e-16 at 300
 //   frames, <= 1.0e-15 at 1000 frames;
 //   weakest observable cases, index sigma_6/sigma_1: constant-velocity camera with 0.5 mm
 //   translational shake, target at 4 m: 1.7e-4 after 300 frames, 8.2e-5 after 1000 (1.0 and
