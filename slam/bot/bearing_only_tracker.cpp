@@ -1,0 +1,194 @@
+// Bearing-only tracker: the robocentric constant-velocity model, its pixel and its world
+// form with their Jacobians, and the 7-state EKF built on them. Equations: docs/bot.md.
+#include "slam/bot/bearing_only_tracker.hpp"
+
+#include <Eigen/Cholesky>
+#include <cassert>
+#include <cmath>
+
+#include "slam/ekf/ekf_update.hpp"
+
+namespace slam {
+
+namespace {
+
+// Below this |w| / |X'| the homogeneous point is treated as a direction (no finite world
+// point); the same ratio the inverse scaling landmarks use.
+constexpr double kFiniteRatio = 1e-10;
+
+// sign(w) with sign(0) = +1: the orientation of the homogeneous scale.
+double scaleSign(double w) { return w < 0.0 ? -1.0 : 1.0; }
+
+}  // namespace
+
+EgoMotion egoMotionBetween(const SE3& T_wc_a, const SE3& T_wc_b, double dt) {
+  assert(dt > 0.0);
+  // p_w = R_a p_a + t_a = R_b p_b + t_b  =>  p_b = R_b^T R_a p_a + R_b^T (t_a - t_b).
+  EgoMotion m;
+  m.R = T_wc_b.R.transpose() * T_wc_a.R;
+  m.T = T_wc_b.R.transpose() * (T_wc_a.t - T_wc_b.t);
+  m.dt = dt;
+  return m;
+}
+
+Vec7 botPredict(const Vec7& x, const EgoMotion& m, const Eigen::Vector3d& a, Mat7* J_x,
+                Eigen::Matrix<double, 7, 6>* J_m, Eigen::Matrix<double, 7, 3>* J_a) {
+  using I = BotStateIndex;
+  const Vec3 X = x.segment<3>(I::X);
+  const double w = x(I::w);
+  const Vec3 v = x.segment<3>(I::v);
+  const double dt = m.dt;
+
+  // Displacement of the target over the step in frame-k coordinates, s = v dt + a dt^2/2,
+  // and its velocity at the end of the step, u = v + a dt (both before the camera turns).
+  const Vec3 s = v * dt + a * (0.5 * dt * dt);
+  const Vec3 u = v + a * dt;
+  // Homogeneous point after the step but still in frame k: q = X' + w s = w (p_c + s).
+  const Vec3 q = X + w * s;
+
+  Vec7 out;
+  out.segment<3>(I::X) = m.R * q + w * m.T;
+  out(I::w) = w;
+  out.segment<3>(I::v) = m.R * u;
+
+  if (J_x) {
+    J_x->setZero();
+    J_x->block<3, 3>(I::X, I::X) = m.R;
+    J_x->block<3, 1>(I::X, I::w) = m.R * s + m.T;
+    J_x->block<3, 3>(I::X, I::v) = (w * dt) * m.R;
+    (*J_x)(I::w, I::w) = 1.0;
+    J_x->block<3, 3>(I::v, I::v) = m.R;
+  }
+  if (J_m) {
+    // R Exp(dtheta) q = R q - R [q]x dtheta + O(|dtheta|^2); T + dT enters scaled by w.
+    J_m->setZero();
+    J_m->block<3, 3>(I::X, 0) = w * Mat3::Identity();
+    J_m->block<3, 3>(I::X, 3) = -m.R * hat(q);
+    J_m->block<3, 3>(I::v, 3) = -m.R * hat(u);
+  }
+  if (J_a) {
+    J_a->setZero();
+    J_a->block<3, 3>(I::X, 0) = (0.5 * w * dt * dt) * m.R;
+    J_a->block<3, 3>(I::v, 0) = dt * m.R;
+  }
+  return out;
+}
+
+bool botMeasure(const Pinhole& cam, const Vec7& x, Eigen::Vector2d* uv, Eigen::Matrix<double, 2, 7>* J_uv_x) {
+  using I = BotStateIndex;
+  const Vec3 X = x.segment<3>(I::X);
+  // p_c = X' / w lies in front when its z has the sign of w times Z'; the pixel does not
+  // depend on the scale, so it is defined at w = 0 (a direction) and for w < 0.
+  if (!(scaleSign(x(I::w)) * X.z() > 0.0)) return false;
+  Eigen::Matrix<double, 2, 3> J_uv_X;
+  const Eigen::Vector2d pix = project(cam, X, J_uv_x ? &J_uv_X : nullptr);
+  if (uv) *uv = pix;
+  if (J_uv_x) {
+    J_uv_x->setZero();
+    J_uv_x->block<2, 3>(0, I::X) = J_uv_X;
+  }
+  return true;
+}
+
+bool botToWorld(const Vec7& x, const SE3& T_wc, Vec6* y, Eigen::Matrix<double, 6, 7>* J_y_x, Mat6* J_y_pose) {
+  using I = BotStateIndex;
+  assert(y != nullptr);
+  const Vec3 X = x.segment<3>(I::X);
+  const double w = x(I::w);
+  const Vec3 v = x.segment<3>(I::v);
+  if (!x.allFinite() || !(std::abs(w) > kFiniteRatio * X.norm())) return false;
+  const double iw = 1.0 / w;
+  const Vec3 p_c = X * iw;
+  y->head<3>() = T_wc.R * p_c + T_wc.t;
+  y->tail<3>() = T_wc.R * v;
+  if (J_y_x) {
+    J_y_x->setZero();
+    J_y_x->block<3, 3>(0, I::X) = iw * T_wc.R;
+    J_y_x->block<3, 1>(0, I::w) = -iw * (T_wc.R * p_c);
+    J_y_x->block<3, 3>(3, I::v) = T_wc.R;
+  }
+  if (J_y_pose) {
+    // (R Exp(dtheta), t + dp): R Exp(dtheta) b = R b - R [b]x dtheta.
+    J_y_pose->setZero();
+    J_y_pose->block<3, 3>(0, 0) = Mat3::Identity();
+    J_y_pose->block<3, 3>(0, 3) = -T_wc.R * hat(p_c);
+    J_y_pose->block<3, 3>(3, 3) = -T_wc.R * hat(v);
+  }
+  return true;
+}
+
+BearingOnlyTracker::BearingOnlyTracker(const Pinhole& cam, const BotOptions& options, const Eigen::Vector2d& uv,
+                                       double sigma_px, const Eigen::Vector3d& v0)
+    : cam_(cam), options_(options) {
+  assert(sigma_px >= 0.0 && options.inverse_depth_sigma >= 0.0 && options.sigma_velocity >= 0.0);
+  assert(options.sigma_acc >= 0.0 && options.gate_probability > 0.0 && options.gate_probability <= 1.0);
+  using I = BotStateIndex;
+  Eigen::Matrix<double, 3, 2> J_ray_uv;
+  x_.setZero();
+  x_.segment<3>(I::X) = backProject(cam, uv, &J_ray_uv);
+  x_(I::w) = options.inverse_depth_mean;
+  x_.segment<3>(I::v) = v0;
+  // The ray is linear in the pixel, so its covariance is exact: J diag(s^2, s^2) J^T, with a
+  // zero row and column for Z' = 1 (that pins the homogeneous scale at initialisation).
+  P_.setZero();
+  P_.block<3, 3>(I::X, I::X) = (sigma_px * sigma_px) * (J_ray_uv * J_ray_uv.transpose());
+  P_(I::w, I::w) = options.inverse_depth_sigma * options.inverse_depth_sigma;
+  P_.block<3, 3>(I::v, I::v) = (options.sigma_velocity * options.sigma_velocity) * Mat3::Identity();
+}
+
+BearingOnlyTracker::BearingOnlyTracker(const Pinhole& cam, const BotOptions& options, const Vec7& x, const Mat7& P)
+    : cam_(cam), options_(options), x_(x), P_(0.5 * (P + P.transpose())) {}
+
+void BearingOnlyTracker::predict(const EgoMotion& m) {
+  Mat7 J_x;
+  Eigen::Matrix<double, 7, 6> J_m;
+  Eigen::Matrix<double, 7, 3> J_a;
+  x_ = botPredict(x_, m, Vec3::Zero(), &J_x, &J_m, &J_a);
+  const double qa = options_.sigma_acc * options_.sigma_acc;
+  Mat7 P = J_x * P_ * J_x.transpose() + qa * (J_a * J_a.transpose());
+  if (!m.cov.isZero(0.0)) P.noalias() += J_m * m.cov * J_m.transpose();
+  P_ = 0.5 * (P + P.transpose());
+}
+
+BearingOnlyTracker::UpdateResult BearingOnlyTracker::update(const Eigen::Vector2d& uv, double sigma_px) {
+  assert(sigma_px > 0.0);
+  UpdateResult r;
+  Eigen::Vector2d h;
+  Eigen::Matrix<double, 2, 7> H;
+  if (!botMeasure(cam_, x_, &h, &H)) {
+    r.in_front = false;
+    return r;
+  }
+  const Eigen::Vector2d nu = uv - h;
+  const Eigen::Matrix<double, 7, 2> PHt = P_ * H.transpose();
+  const Eigen::Matrix2d Rm = (sigma_px * sigma_px) * Eigen::Matrix2d::Identity();
+  Eigen::Matrix2d S = H * PHt + Rm;
+  S = 0.5 * (S + S.transpose()).eval();
+  const Eigen::LLT<Eigen::Matrix2d> llt(S);
+  if (llt.info() != Eigen::Success) {
+    r.ok = false;
+    return r;
+  }
+  r.chi2 = nu.dot(llt.solve(nu));
+  if (!(r.chi2 <= chiSquare2Quantile(options_.gate_probability))) return r;
+
+  // K = P H^T S^-1 from the factor; Joseph form (I - K H) P (I - K H)^T + K R K^T keeps P
+  // positive semi-definite under rounding, which matters here because P is close to singular
+  // along the homogeneous scale. 7 x 7, so the dense identity costs nothing.
+  const Eigen::Matrix<double, 7, 2> K = llt.solve(PHt.transpose()).transpose();
+  x_ += K * nu;
+  const Mat7 A = Mat7::Identity() - K * H;
+  const Mat7 P = A * P_ * A.transpose() + K * Rm * K.transpose();
+  P_ = 0.5 * (P + P.transpose());
+  r.accepted = true;
+  return r;
+}
+
+bool BearingOnlyTracker::healthy() const {
+  if (!x_.allFinite() || !P_.allFinite()) return false;
+  if ((P_.diagonal().array() < 0.0).any()) return false;
+  const double scale = P_.cwiseAbs().maxCoeff();
+  return (P_ - P_.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale;
+}
+
+}  // namespace slam
