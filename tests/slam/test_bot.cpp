@@ -625,6 +625,12 @@ RunResult runTracker(const McSetup& s, std::uint64_t seed) {
   Vec3 p_w = T_prev.R * (backProject(s.cam, uv0) / w_true) + T_prev.t;
   Vec3 v_w = T_prev.R * v_c0;
   BearingOnlyTracker tracker(s.cam, s.opt, uv0 + s.sigma_px * normal2(), s.sigma_px);
+  Mat6 L_ego = Mat6::Zero();  // Cholesky factor of the ego-motion noise, for sampling tau
+  if (!s.ego_cov.isZero(0.0)) {
+    const Eigen::LLT<Mat6> llt(s.ego_cov);
+    REQUIRE(llt.info() == Eigen::Success);
+    L_ego = llt.matrixL();
+  }
 
   auto positionSd = [](const BearingOnlyTracker& t, const SE3& T) {
     Vec6 y;
@@ -643,11 +649,9 @@ RunResult runTracker(const McSetup& s, std::uint64_t seed) {
     if (!s.ego_cov.isZero(0.0)) {
       // The tracker gets an estimate whose perturbation to the truth is tau ~ N(0, cov):
       // true = (R_est Exp(dtheta), T_est + dT), so R_est = R Exp(-dtheta), T_est = T - dT.
-      const Eigen::LLT<Mat6> L(s.ego_cov);
-      REQUIRE(L.info() == Eigen::Success);
       Vec6 n;
       n << normal3(), normal3();
-      const Vec6 tau = L.matrixL() * n;
+      const Vec6 tau = L_ego * n;
       m.R = m.R * so3Exp(-tau.tail<3>());
       m.T = m.T - tau.head<3>();
       if (s.tell_ego_cov) m.cov = s.ego_cov;
