@@ -18,6 +18,7 @@ camera:
     rotation_deg: 0.3
     band_hz: [0.5, 5]
 world:
+  fixed_map: true     # the same feature points in every run (per-feature statistics)
   walls:
     - {name: far,   from: [4, -4],  to: [4, 4]}
     - {name: left,  from: [4, 4],   to: [-4, 4]}
@@ -41,3 +42,13 @@ sensor:
   max_depth: 20
   occlusion: true
   pixel_sigma_px: 0.5
+estimator:
+  # Trackers only, on the known camera: the setting of the observability study.
+  type: bot
+  trackers:
+    ego_motion: known_camera
+    # The prior's means drawn around the truth, so that NEES is chi-square from the start.
+    init: truth_sampled
+    # The walker is 4-5 m away (w about 0.22) and walks at 0.3 m/s; 2 sigma of w reaches 0.
+    prior: {inverse_depth_mean: 0.22, inverse_depth_sigma: 0.11, sigma_velocity: 0.5}
+    sigma_acc: 0.02      # it walks at exactly constant velocity

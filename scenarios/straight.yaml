@@ -14,6 +14,7 @@ camera:
     yaw_deg: 0
     velocity: [0.5, 0.0, 0.0]
 world:
+  fixed_map: true     # the same feature points in every run (per-feature statistics)
   walls:
     - {name: left,  from: [-8, 2.5],  to: [12, 2.5]}
     - {name: right, from: [-8, -2.5], to: [12, -2.5]}
@@ -36,3 +37,11 @@ sensor:
   max_depth: 30
   occlusion: true
   pixel_sigma_px: 0.5
+estimator:
+  type: bot
+  trackers:
+    ego_motion: known_camera
+    init: truth_sampled
+    # The target starts about 10 m ahead (w about 0.1) and moves at 0.32 m/s.
+    prior: {inverse_depth_mean: 0.1, inverse_depth_sigma: 0.05, sigma_velocity: 0.5}
+    sigma_acc: 0.02

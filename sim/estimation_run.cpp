@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 
 #include "sim/eval/alignment.hpp"
 #include "sim/eval/metrics.hpp"
@@ -82,43 +83,180 @@ void scoreFrame(const slam::MonoSlam& filter, const Simulation& sim, const SimFr
 
 }  // namespace
 
+bool featureTruth(const World& world, int id, slam::Vec6* y) {
+  const auto& statics = world.staticPoints();
+  if (id < 0) return false;
+  if (id < static_cast<int>(statics.size())) {
+    y->head<3>() = statics[static_cast<std::size_t>(id)].p_w;
+    y->tail<3>().setZero();
+    return true;
+  }
+  const std::size_t k = static_cast<std::size_t>(id) - statics.size();
+  if (k >= world.objectFeatures().size()) return false;
+  const ObjectFeature& of = world.objectFeatures()[k];
+  const ObjectState& o = world.objects()[static_cast<std::size_t>(of.object)];
+  const Eigen::Vector3d p = world.featurePosition(of);
+  // Planar rigid motion: v = v_centre + yaw_rate e_z x (p - centre).
+  const Eigen::Vector3d r(p.x() - o.p_w.x(), p.y() - o.p_w.y(), 0.0);
+  y->head<3>() = p;
+  y->tail<3>() = Eigen::Vector3d(o.v_w.x(), o.v_w.y(), 0.0) + o.yaw_rate * Eigen::Vector3d::UnitZ().cross(r);
+  return true;
+}
+
+namespace {
+
+// The measurements of a frame split by the truth labels: static and moving features.
+void splitByLabel(const SimFrame& f, slam::Frame* statics, slam::Frame* moving) {
+  statics->index = moving->index = f.measurements.index;
+  statics->t = moving->t = f.measurements.t;
+  statics->features.clear();
+  moving->features.clear();
+  for (std::size_t i = 0; i < f.measurements.features.size(); ++i)
+    (f.truth.measurements[i].moving ? moving : statics)->features.push_back(f.measurements.features[i]);
+}
+
+// Relative motion uncertainty from the SLAM estimate: over dt the camera moves by about
+// v dt and turns by omega dt, so T = -R_c1w v dt and R = Exp(-omega dt) to first order, and
+// [dT ; dtheta] = [-R_c1w dt dv ; -dt domega] (docs/bot.md, "Ego-motion from SLAM").
+slam::Mat6 egoMotionCovariance(const slam::CameraEstimate& now, double dt) {
+  slam::Mat6 J = slam::Mat6::Zero();
+  J.topLeftCorner<3, 3>() = -dt * now.T_wc.R.transpose();
+  J.bottomRightCorner<3, 3>() = -dt * Eigen::Matrix3d::Identity();
+  return J * now.P_rates * J.transpose();
+}
+
+}  // namespace
+
 RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
   RunResult r;
   r.run = options.run;
-  r.gauge_fixed = !scenario.world.target.points.empty();
+  const EstimatorConfig& est = scenario.estimator;
+  const bool slam_on = est.type == EstimatorConfig::Type::MonoSlam;
+  const bool trackers_on = est.trackers.enabled;
+  const bool known_camera = est.trackers.ego_motion == TrackerConfig::EgoMotion::KnownCamera;
+  r.camera_estimated = slam_on;
+  r.gauge_fixed = slam_on && !scenario.world.target.points.empty();
   Simulation sim(scenario, options.run);
   slam::Rng init_rng(scenario.seed, options.run, "filter_init");
+  slam::Rng tracker_rng(scenario.seed, options.run, "tracker_init");
   const int total = sim.frameCount();
   r.frames.reserve(static_cast<std::size_t>(total));
 
   const SimFrame& first = sim.step();
-  slam::MonoSlam filter(scenario.camera.intrinsics, scenario.estimator.monoslam,
-                        initialCamera(scenario.estimator, first.camera, init_rng));
-  const double ts = scenario.world.target.sigma;
-  for (int i = 0; i < sim.world().targetCount(); ++i) {
-    const Eigen::Vector3d p = sim.world().staticPoints()[static_cast<std::size_t>(i)].p_w + ts * normal3(init_rng);
-    filter.addKnownLandmark(i, p, Eigen::Matrix3d::Identity() * ts * ts);
+  std::unique_ptr<slam::MonoSlam> filter;
+  if (slam_on) {
+    filter = std::make_unique<slam::MonoSlam>(scenario.camera.intrinsics, est.monoslam,
+                                              initialCamera(est, first.camera, init_rng));
+    const double ts = scenario.world.target.sigma;
+    for (int i = 0; i < sim.world().targetCount(); ++i) {
+      const Eigen::Vector3d p = sim.world().staticPoints()[static_cast<std::size_t>(i)].p_w + ts * normal3(init_rng);
+      filter->addKnownLandmark(i, p, Eigen::Matrix3d::Identity() * ts * ts);
+    }
+  }
+  std::unique_ptr<slam::TrackerBank> bank;
+  if (trackers_on) {
+    bank = std::make_unique<slam::TrackerBank>(scenario.camera.intrinsics, est.trackers.bank);
+    if (est.trackers.init == TrackerConfig::Init::TruthSampled) {
+      // The prior's means drawn around the truth (w along the optical axis, v in the camera
+      // frame), so that the truth is a sample of the tracker's prior.
+      const slam::BotOptions& b = est.trackers.bank.bot;
+      bank->setPriorMeans([&sim, &tracker_rng, b](int id, const slam::SE3& T_wc, double* w, Eigen::Vector3d* v) {
+        slam::Vec6 y;
+        if (!featureTruth(sim.world(), id, &y)) return false;
+        const Eigen::Vector3d p_c = T_wc.R.transpose() * (y.head<3>() - T_wc.t);
+        if (!(p_c.z() > 0.0)) return false;
+        *w = 1.0 / p_c.z() + b.inverse_depth_sigma * tracker_rng.normal();
+        *v = T_wc.R.transpose() * y.tail<3>() + b.sigma_velocity * normal3(tracker_rng);
+        return true;
+      });
+    }
   }
 
+  slam::Frame statics, moving;
+  slam::SE3 last_pose;
+  slam::CameraEstimate last_estimate;
+  double last_t = first.t;
   using Clock = std::chrono::steady_clock;
   auto process = [&](const SimFrame& f) {
     FrameMetrics m;
     m.frame = f.index;
     m.t = f.t;
     r.truth.push_back(f.camera.T_wc);
-    if (!filter.diverged()) {
+    if (trackers_on) splitByLabel(f, &statics, &moving);
+    const slam::Frame& slam_input = trackers_on ? statics : f.measurements;
+    bool camera_ok = !slam_on;
+    if (slam_on && !filter->diverged()) {
       const auto t0 = Clock::now();
-      filter.predict(f.t);
-      filter.update(f.measurements);
+      filter->predict(f.t);
+      filter->update(slam_input);
       r.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-      if (filter.diverged()) {
+      if (filter->diverged()) {
         r.diverged = true;
         r.diverged_frame = f.index;
-        r.divergence = filter.divergence();
+        r.divergence = filter->divergence();
       } else {
-        scoreFrame(filter, sim, f, &m);
-        r.estimate.push_back(filter.camera());
+        scoreFrame(*filter, sim, f, &m);
+        r.estimate.push_back(filter->camera());
+        camera_ok = true;
       }
+    }
+    TrackerTrace trace;
+    trace.frame = f.index;
+    trace.t = f.t;
+    if (trackers_on && camera_ok) {
+      // The camera the trackers ride on, and the ego-motion from the previous frame.
+      slam::SE3 pose = f.camera.T_wc;
+      const slam::Mat6* P_pose = nullptr;
+      slam::CameraEstimate c;
+      if (!known_camera) {
+        c = filter->camera();
+        pose = c.T_wc;
+        P_pose = &c.P_pose;
+      }
+      const auto t0 = Clock::now();
+      if (f.index > 0) {
+        slam::EgoMotion ego = slam::egoMotionBetween(last_pose, pose, f.t - last_t);
+        if (!known_camera) ego.cov = egoMotionCovariance(last_estimate, f.t - last_t);
+        bank->predict(ego);
+        trace.ego = ego;
+      }
+      bank->update(moving, pose);
+      r.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+      const slam::TrackerBankReport& rep = bank->report();
+      m.trackers = rep.trackers;
+      m.tracker_created = rep.created;
+      m.tracker_deleted = rep.deleted;
+      m.tracker_updated = rep.updated;
+      m.tracker_gated = rep.gated;
+      double sp = 0.0, sv = 0.0;
+      for (const slam::TrackerEstimate& e : bank->estimates(pose, P_pose)) {
+        slam::Vec6 y;
+        const bool watched = e.id == options.watch_feature;
+        if (watched) trace.tracked = true, trace.x = e.x, trace.finite = e.finite, trace.y = e.y, trace.P = e.P;
+        if (!e.finite || !featureTruth(sim.world(), e.id, &y)) continue;
+        const slam::Vec6 err = y - e.y;
+        bool ok = false;
+        const double v = nees(err, e.P, &ok);
+        if (watched) trace.truth = y, trace.nees = ok ? v : NAN;
+        if (!ok) continue;
+        m.tracker_nees_sum += v;
+        ++m.trackers_scored;
+        sp += err.head<3>().squaredNorm();
+        sv += err.tail<3>().squaredNorm();
+      }
+      if (m.trackers_scored > 0) {
+        m.tracker_error_position_rms = std::sqrt(sp / m.trackers_scored);
+        m.tracker_error_velocity_rms = std::sqrt(sv / m.trackers_scored);
+      }
+      last_pose = pose;
+      if (!known_camera) last_estimate = c;
+      last_t = f.t;
+    }
+    if (options.watch_feature >= 0) {
+      for (const auto& fm : f.measurements.features)
+        if (fm.id == options.watch_feature) trace.measured = true;
+      if (!trace.tracked || !trace.finite) featureTruth(sim.world(), options.watch_feature, &trace.truth);
+      r.watched.push_back(trace);
     }
     r.frames.push_back(m);
     if (options.progress) options.progress(f.index + 1, total);
@@ -126,16 +264,16 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
   process(first);
   while (!sim.done()) process(sim.step());
 
-  if (!filter.diverged()) {
-    const auto& statics = sim.world().staticPoints();
-    for (const slam::LandmarkEstimate& l : filter.landmarks()) {
+  if (slam_on && !filter->diverged()) {
+    const auto& statics_w = sim.world().staticPoints();
+    for (const slam::LandmarkEstimate& l : filter->landmarks()) {
       r.final_landmarks.push_back(l);
-      if (l.id < static_cast<int>(statics.size())) {
-        r.final_landmark_truth.push_back(statics[static_cast<std::size_t>(l.id)].p_w);
+      if (l.id < static_cast<int>(statics_w.size())) {
+        r.final_landmark_truth.push_back(statics_w[static_cast<std::size_t>(l.id)].p_w);
         r.final_landmark_object.push_back(-1);
       } else {
         const ObjectFeature& of =
-            sim.world().objectFeatures()[static_cast<std::size_t>(l.id) - statics.size()];
+            sim.world().objectFeatures()[static_cast<std::size_t>(l.id) - statics_w.size()];
         r.final_landmark_truth.push_back(sim.world().featurePosition(of));
         r.final_landmark_object.push_back(of.object);
       }
@@ -163,7 +301,11 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
   j["seed"] = scenario.seed;
   j["run"] = r.run;
   j["version"] = versionString();
-  j["estimator"] = "monoslam";
+  j["estimator"] = scenario.estimator.type == EstimatorConfig::Type::Bot ? "bot" : "monoslam";
+  if (scenario.estimator.trackers.enabled)
+    j["trackers"] = {{"ego_motion", scenario.estimator.trackers.ego_motion == TrackerConfig::EgoMotion::KnownCamera
+                                        ? "known_camera" : "slam_camera"},
+                     {"init", scenario.estimator.trackers.init == TrackerConfig::Init::TruthSampled ? "truth_sampled" : "prior"}};
   j["landmark"] = slam::landmarkKindName(scenario.estimator.monoslam.landmark);
   j["frames"] = r.frames.size();
   j["frames_estimated"] = r.estimate.size();
@@ -172,8 +314,11 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
     j["diverged_frame"] = r.diverged_frame;
     j["divergence"] = r.divergence;
   }
-  j["gauge"] = r.gauge_fixed ? "known target: frame and scale fixed, absolute NEES meaningful"
-                             : "no known target: absolute NEES depends on the gauge; use the Sim(3)-aligned errors";
+  if (!r.camera_estimated)
+    j["gauge"] = "known camera: trackers in the true world frame, absolute NEES meaningful";
+  else
+    j["gauge"] = r.gauge_fixed ? "known target: frame and scale fixed, absolute NEES meaningful"
+                               : "no known target: absolute NEES depends on the gauge; use the Sim(3)-aligned errors";
   // Averages over the estimated frames.
   double sp = 0, spos = 0, srot = 0, snis = 0;
   long n = 0, nnis = 0, nis_dof = 0;
@@ -198,6 +343,21 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
                     {"landmark", lm_count ? nanToNull(lm_sum / lm_count) : nullptr},
                     {"landmark_values", lm_count}};
   j["nis"] = {{"sum", snis}, {"dof", nis_dof}, {"per_dof", nis_dof ? nanToNull(snis / nis_dof) : nullptr}};
+  {
+    long long tn = 0;
+    double ts = 0.0, tse_p = 0.0, tse_v = 0.0;
+    for (const FrameMetrics& m : r.frames) {
+      if (m.trackers_scored == 0) continue;
+      tn += m.trackers_scored;
+      ts += m.tracker_nees_sum;
+      tse_p += m.tracker_error_position_rms * m.tracker_error_position_rms * m.trackers_scored;
+      tse_v += m.tracker_error_velocity_rms * m.tracker_error_velocity_rms * m.trackers_scored;
+    }
+    j["mean_nees"]["tracker"] = tn ? nanToNull(ts / static_cast<double>(tn)) : nullptr;
+    j["mean_nees"]["tracker_values"] = tn;
+    j["tracker_rmse"] = {{"position_m", tn ? nanToNull(std::sqrt(tse_p / tn)) : nullptr},
+                         {"velocity_mps", tn ? nanToNull(std::sqrt(tse_v / tn)) : nullptr}};
+  }
   j["error"] = {{"position_m", statsJson(epos)}, {"orientation_rad", statsJson(erot)}};
   // Sim(3)-aligned position error over the estimated frames (the gauge-free figure).
   if (r.estimate.size() >= 3) {
@@ -223,7 +383,9 @@ const std::vector<std::string>& metricsColumns() {
   static const std::vector<std::string> c = {
       "frame", "t", "nees_pose", "nees_position", "nees_orientation", "nis", "nis_dof", "error_position",
       "error_orientation", "sd_position", "sd_orientation", "predicted_visible", "measured", "matched", "gated",
-      "landmarks", "added", "deleted", "switched", "landmarks_scored", "landmark_nees_sum", "landmark_error_rms"};
+      "landmarks", "added", "deleted", "switched", "landmarks_scored", "landmark_nees_sum", "landmark_error_rms",
+      "trackers", "tracker_created", "tracker_deleted", "tracker_updated", "tracker_gated", "trackers_scored",
+      "tracker_nees_sum", "tracker_error_position_rms", "tracker_error_velocity_rms"};
   return c;
 }
 
@@ -258,11 +420,14 @@ void writeRunDirectory(const Scenario& scenario, const RunResult& r, const std::
     for (std::size_t i = 0; i < cols.size(); ++i) f.printf("%s%s", i ? "," : "", cols[i].c_str());
     f.printf("\n");
     for (const FrameMetrics& m : r.frames)
-      f.printf("%d,%.9f,%.17g,%.17g,%.17g,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%d,%d,%d,%d,%d,%d,%d,%d,%d,%.17g,%.17g\n",
-                   m.frame, m.t, m.nees_pose, m.nees_position, m.nees_orientation, m.nis, m.nis_dof,
-                   m.error_position, m.error_orientation, m.sd_position, m.sd_orientation, m.predicted_visible,
-                   m.measured, m.matched, m.gated, m.landmarks, m.added, m.deleted, m.switched, m.landmarks_scored,
-                   m.landmark_nees_sum, m.landmark_error_rms);
+      f.printf("%d,%.9f,%.17g,%.17g,%.17g,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%d,%d,%d,%d,%d,%d,%d,%d,%d,%.17g,%.17g,"
+               "%d,%d,%d,%d,%d,%d,%.17g,%.17g,%.17g\n",
+               m.frame, m.t, m.nees_pose, m.nees_position, m.nees_orientation, m.nis, m.nis_dof,
+               m.error_position, m.error_orientation, m.sd_position, m.sd_orientation, m.predicted_visible,
+               m.measured, m.matched, m.gated, m.landmarks, m.added, m.deleted, m.switched, m.landmarks_scored,
+               m.landmark_nees_sum, m.landmark_error_rms, m.trackers, m.tracker_created, m.tracker_deleted,
+               m.tracker_updated, m.tracker_gated, m.trackers_scored, m.tracker_nees_sum,
+               m.tracker_error_position_rms, m.tracker_error_velocity_rms);
     f.close();
   }
   {

@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "sim/scenario.hpp"
+#include "sim/world.hpp"
+#include "slam/bot/tracker_bank.hpp"
 #include "slam/geometry/se3.hpp"
 #include "slam/monoslam/monoslam.hpp"
 
@@ -33,10 +35,33 @@ struct FrameMetrics {
   int landmarks_scored = 0;        ///< converged static map features scored this frame
   double landmark_nees_sum = 0.0;  ///< sum of their NEES (3 dof each)
   double landmark_error_rms = NAN; ///< RMS of their position errors [m]
+  // Bearing-only trackers (zero / NaN when there are none).
+  int trackers = 0;                ///< trackers after the frame
+  int tracker_created = 0, tracker_deleted = 0, tracker_updated = 0, tracker_gated = 0;
+  int trackers_scored = 0;         ///< trackers with a finite world estimate, scored this frame
+  double tracker_nees_sum = 0.0;   ///< sum of their NEES (6 dof each: world position and velocity)
+  double tracker_error_position_rms = NAN;  ///< RMS over the scored trackers of |p_true - p_est| [m]
+  double tracker_error_velocity_rms = NAN;  ///< RMS of |v_true - v_est| [m/s]
+};
+
+/// One frame of one watched tracker (RunOptions::watch_feature), for the observability tools.
+struct TrackerTrace {
+  int frame = 0;
+  double t = 0.0;
+  bool tracked = false;   ///< a tracker of the feature exists after this frame
+  bool measured = false;  ///< the feature was measured in this frame
+  bool finite = false;    ///< its world estimate is finite (scored)
+  slam::Vec7 x = slam::Vec7::Zero();   ///< robocentric state after the update
+  slam::EgoMotion ego;                 ///< the ego-motion from the previous frame the trackers were given
+  slam::Vec6 y = slam::Vec6::Zero();   ///< world estimate [p_w ; v_w]
+  slam::Mat6 P = slam::Mat6::Zero();   ///< its covariance
+  slam::Vec6 truth = slam::Vec6::Zero();  ///< true [p_w ; v_w]
+  double nees = NAN;                   ///< 6 dof
 };
 
 struct RunResult {
   std::uint64_t run = 0;
+  bool camera_estimated = true;  ///< false for estimator type `bot` (the camera is known)
   bool gauge_fixed = false;      ///< a known target fixes frame and scale
   bool diverged = false;
   int diverged_frame = -1;
@@ -47,13 +72,19 @@ struct RunResult {
   std::vector<slam::LandmarkEstimate> final_landmarks;  ///< the map at the end
   std::vector<Eigen::Vector3d> final_landmark_truth;    ///< true position of each (moving: at the end)
   std::vector<int> final_landmark_object;               ///< -1 static, else object index
+  std::vector<TrackerTrace> watched;  ///< per frame, when RunOptions::watch_feature >= 0
   double seconds = 0.0;          ///< filter time (predict + update) of the whole run [s]; not deterministic
 };
 
 struct RunOptions {
   std::uint64_t run = 0;                        ///< run index of the random streams
   std::function<void(int, int)> progress;       ///< (frames done, total), may be empty
+  int watch_feature = -1;                       ///< feature id whose tracker is traced per frame (-1: none)
 };
+
+/// The true world position and velocity of feature `id` at the current frame of `world`
+/// ([p_w ; v_w]; a static point has zero velocity). False when id is not a feature.
+bool featureTruth(const World& world, int id, slam::Vec6* y);
 
 /// Simulate and estimate one run of the scenario.
 RunResult runEstimator(const Scenario& scenario, const RunOptions& options);

@@ -28,6 +28,9 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kConfidence = 0.95;
+// Tracker ANEES is also summarised from this frame on, leaving out the first frames of a
+// run, where the trackers have just been started from one pixel and their prior.
+constexpr int kTrackerSettleFrames = 10;
 
 nlohmann::json nanToNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -107,6 +110,9 @@ struct MetricsRow {
   double error_position = kNaN, error_orientation = kNaN;
   int landmarks_scored = 0;
   double landmark_nees_sum = 0.0;
+  int trackers_scored = 0;
+  double tracker_nees_sum = 0.0;
+  double tracker_error_position_rms = kNaN, tracker_error_velocity_rms = kNaN;
 };
 
 std::vector<std::string> splitComma(const std::string& line) {
@@ -136,7 +142,9 @@ std::vector<MetricsRow> readMetrics(const fs::path& path) {
                     c_pos = column("nees_position"), c_rot = column("nees_orientation"), c_nis = column("nis"),
                     c_nis_dof = column("nis_dof"), c_epos = column("error_position"),
                     c_erot = column("error_orientation"), c_lm_n = column("landmarks_scored"),
-                    c_lm_sum = column("landmark_nees_sum");
+                    c_lm_sum = column("landmark_nees_sum"), c_tr_n = column("trackers_scored"),
+                    c_tr_sum = column("tracker_nees_sum"), c_tr_ep = column("tracker_error_position_rms"),
+                    c_tr_ev = column("tracker_error_velocity_rms");
   std::vector<MetricsRow> rows;
   for (int line_no = 2; std::getline(in, line); ++line_no) {
     if (line.empty()) continue;
@@ -175,6 +183,10 @@ std::vector<MetricsRow> readMetrics(const fs::path& path) {
     r.error_orientation = real(c_erot);
     r.landmarks_scored = integer(c_lm_n);
     r.landmark_nees_sum = real(c_lm_sum);
+    r.trackers_scored = integer(c_tr_n);
+    r.tracker_nees_sum = real(c_tr_sum);
+    r.tracker_error_position_rms = real(c_tr_ep);
+    r.tracker_error_velocity_rms = real(c_tr_ev);
     rows.push_back(r);
   }
   return rows;
@@ -189,6 +201,8 @@ struct FrameSums {
   long long nis_dof = 0;
   double landmark_sum = 0.0;
   long long landmark_values = 0;
+  double tracker_sum = 0.0;
+  long long tracker_values = 0;
 };
 
 std::string fmt(double v) {
@@ -326,8 +340,9 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
   nlohmann::json gauge = nullptr;
   double se_pos = 0.0, se_rot = 0.0;
   long long n_pos = 0, n_rot = 0;
-  double nis_sum = 0.0, landmark_sum = 0.0;
-  long long nis_dof = 0, landmark_values = 0;
+  double nis_sum = 0.0, landmark_sum = 0.0, tracker_sum = 0.0;
+  long long nis_dof = 0, landmark_values = 0, tracker_values = 0;
+  double tracker_se_pos = 0.0, tracker_se_vel = 0.0;
   double ate_sum = 0.0;
   int ate_runs = 0;
 
@@ -373,6 +388,14 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
         landmark_sum += m.landmark_nees_sum;
         landmark_values += m.landmarks_scored;
       }
+      if (m.trackers_scored > 0 && std::isfinite(m.tracker_nees_sum)) {
+        s.tracker_sum += m.tracker_nees_sum;
+        s.tracker_values += m.trackers_scored;
+        tracker_sum += m.tracker_nees_sum;
+        tracker_values += m.trackers_scored;
+        tracker_se_pos += m.tracker_error_position_rms * m.tracker_error_position_rms * m.trackers_scored;
+        tracker_se_vel += m.tracker_error_velocity_rms * m.tracker_error_velocity_rms * m.trackers_scored;
+      }
       if (std::isfinite(m.error_position)) se_pos += m.error_position * m.error_position, ++n_pos;
       if (std::isfinite(m.error_orientation)) se_rot += m.error_orientation * m.error_orientation, ++n_rot;
     }
@@ -384,9 +407,11 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
       "position_runs,anees_position,position_lower,position_upper,position_inside,"
       "orientation_runs,anees_orientation,orientation_lower,orientation_upper,orientation_inside,"
       "nis_dof,nis_per_dof,nis_lower,nis_upper,nis_inside,"
-      "landmark_values,anees_landmark,landmark_lower,landmark_upper,landmark_inside\n";
+      "landmark_values,anees_landmark,landmark_lower,landmark_upper,landmark_inside,"
+      "tracker_values,anees_tracker,tracker_lower,tracker_upper,tracker_inside\n";
   const auto fp = pose.frames(), fq = position.frames(), fr = orientation.frames();
-  std::map<long long, ChiSquareBand> nis_cache, lm_cache;
+  std::map<long long, ChiSquareBand> nis_cache, lm_cache, tr_cache;
+  int tracker_frames = 0, tracker_frames_inside = 0, tracker_frames_late = 0, tracker_inside_late = 0;
   auto stat = [](const AneesAccumulator::FrameResult& r, bool with_count) {
     std::string s;
     if (with_count) s += std::to_string(r.count) + ",";
@@ -399,10 +424,18 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
     std::snprintf(t, sizeof t, "%.9f", s.t);
     const BandedMean nis = bandedMean(s.nis_sum, s.nis_dof, 1, nis_cache);
     const BandedMean lm = bandedMean(s.landmark_sum, s.landmark_values, 3, lm_cache);
+    const BandedMean tr = bandedMean(s.tracker_sum, s.tracker_values, 6, tr_cache);
+    if (s.tracker_values > 0) {
+      ++tracker_frames;
+      tracker_frames_inside += tr.inside ? 1 : 0;
+      if (fp[i].frame >= kTrackerSettleFrames) ++tracker_frames_late, tracker_inside_late += tr.inside ? 1 : 0;
+    }
     csv += std::to_string(fp[i].frame) + "," + t + "," + stat(fp[i], true) + "," + stat(fq[i], true) + "," +
            stat(fr[i], true) + "," + std::to_string(s.nis_dof) + "," + fmt(nis.mean) + "," + fmt(nis.lower) + "," +
            fmt(nis.upper) + "," + (nis.inside ? "1" : "0") + "," + std::to_string(s.landmark_values) + "," +
-           fmt(lm.mean) + "," + fmt(lm.lower) + "," + fmt(lm.upper) + "," + (lm.inside ? "1" : "0") + "\n";
+           fmt(lm.mean) + "," + fmt(lm.lower) + "," + fmt(lm.upper) + "," + (lm.inside ? "1" : "0") + "," +
+           std::to_string(s.tracker_values) + "," + fmt(tr.mean) + "," + fmt(tr.lower) + "," + fmt(tr.upper) + "," +
+           (tr.inside ? "1" : "0") + "\n";
   }
 
   // mc_summary.json
@@ -426,7 +459,18 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
                 {"orientation", statisticJson(orientation)},
                 {"landmark", {{"dof", 3},
                               {"pooled", landmark_values ? nanToNull(landmark_sum / landmark_values) : nullptr},
-                              {"values", landmark_values}}}};
+                              {"values", landmark_values}}},
+                {"tracker", {{"dof", 6},
+                             {"pooled", tracker_values ? nanToNull(tracker_sum / tracker_values) : nullptr},
+                             {"values", tracker_values},
+                             {"frames_scored", tracker_frames},
+                             {"fraction_inside", tracker_frames ? nanToNull(double(tracker_frames_inside) / tracker_frames) : nullptr},
+                             {"settled", {{"first_frame", kTrackerSettleFrames},
+                                          {"frames_scored", tracker_frames_late},
+                                          {"fraction_inside", tracker_frames_late ? nanToNull(double(tracker_inside_late) / tracker_frames_late) : nullptr}}}}}};
+  j["tracker_rmse"] = {{"position_m", tracker_values ? nanToNull(std::sqrt(tracker_se_pos / tracker_values)) : nullptr},
+                       {"velocity_mps", tracker_values ? nanToNull(std::sqrt(tracker_se_vel / tracker_values)) : nullptr},
+                       {"values", tracker_values}};
   j["nis"] = {{"per_dof", nis_dof ? nanToNull(nis_sum / nis_dof) : nullptr}, {"dof", nis_dof}};
   j["rmse"] = {{"position_m", n_pos ? nanToNull(std::sqrt(se_pos / n_pos)) : nullptr},
                {"orientation_rad", n_rot ? nanToNull(std::sqrt(se_rot / n_rot)) : nullptr},

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "slam/bot/tracker_bank.hpp"
 #include "slam/geometry/pinhole.hpp"
 #include "slam/monoslam/monoslam.hpp"
 
@@ -143,6 +144,10 @@ struct TargetConfig {
 };
 
 struct WorldConfig {
+  /// Every run uses run 0's points (static ones and those on objects), so that a feature id
+  /// is the same physical point in every run of a batch (what per-feature statistics such
+  /// as `slambot observe`'s need); noise, jitter and object behaviours still vary by run.
+  bool fixed_map = false;
   TargetConfig target;
   std::vector<PointSetConfig> points;
   std::vector<WallConfig> walls;
@@ -163,11 +168,32 @@ struct SensorConfig {
   double outlier_rate = 0.0;    ///< probability that a measurement is replaced by a uniform pixel
 };
 
+/// Bearing-only trackers of the moving features (docs/bot.md). Which features are moving
+/// comes from the truth labels until the classifier decides it.
+struct TrackerConfig {
+  bool enabled = false;  ///< forced on by estimator type `bot`
+  /// Where the ego-motion comes from: the true camera (`known_camera`, as in the simulated
+  /// results of the method's authors) or the MonoSLAM estimate with its covariance
+  /// (`slam_camera`, which then maps only the static features).
+  enum class EgoMotion { KnownCamera, SlamCamera };
+  EgoMotion ego_motion = EgoMotion::SlamCamera;
+  /// `prior`: the documented prior means (w = inverse_depth_mean, v = 0). `truth_sampled`:
+  /// the means of w and v drawn around the truth with the prior's sd (stream "tracker_init"),
+  /// so that the truth is a sample of the prior and NEES is chi-square from the first frame;
+  /// the testbed's device for consistency experiments, named so because it uses the truth.
+  enum class Init { Prior, TruthSampled };
+  Init init = Init::Prior;
+  slam::TrackerBankOptions bank;
+};
+
 /// The estimator a run feeds and its settings (`slambot run`, `slambot mc`).
 struct EstimatorConfig {
-  enum class Type { MonoSlam };
+  /// `monoslam`: the MonoSLAM EKF (plus trackers when enabled); `bot`: trackers only, on the
+  /// known camera (no SLAM, no camera estimate).
+  enum class Type { MonoSlam, Bot };
   Type type = Type::MonoSlam;
   slam::MonoSlamOptions monoslam;
+  TrackerConfig trackers;
   /// Prior of the initial camera state, centred on a draw around the true state (stream
   /// "filter_init"), so that the filter starts consistent.
   double init_sigma_position = 1e-3;          ///< [m] (YAML: sigma_position_mm)

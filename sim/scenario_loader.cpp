@@ -798,6 +798,7 @@ void readTarget(MapReader& r, TargetConfig& t) {
 }
 
 void readWorld(MapReader& r, WorldConfig& w, CrossRefs& refs) {
+  r.boolean("fixed_map", w.fixed_map);
   if (auto t = r.section("target")) readTarget(*t, w.target);
   readList(r, "points", "point sets", w.points, [&](MapReader& m, PointSetConfig& p) { readPointSet(m, p, refs); });
   std::map<std::string, int> wall_names, obstacle_names, object_names;
@@ -834,7 +835,7 @@ void readSensor(MapReader& r, SensorConfig& s) {
 
 void readEstimator(MapReader& r, EstimatorConfig& e) {
   using T = EstimatorConfig::Type;
-  r.choice<T>("type", e.type, {{"monoslam", T::MonoSlam}});
+  r.choice<T>("type", e.type, {{"monoslam", T::MonoSlam}, {"bot", T::Bot}});
   std::string assoc = "known";
   if (r.text("association", assoc) && assoc != "known")
     r.diag().error(r.get("association").Mark(), r.at("association"),
@@ -875,6 +876,36 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
   r.boolean("anchored", o.anchor_inverse_scaling);
   r.number("converged_ratio", o.converged_ratio, above(0));
   r.integer("full_psd_check_every", o.full_psd_check_every, 0);
+  if (e.type == T::Bot) {
+    e.trackers.enabled = true;
+    e.trackers.ego_motion = TrackerConfig::EgoMotion::KnownCamera;
+  }
+  if (auto t = r.section("trackers")) {
+    using EM = TrackerConfig::EgoMotion;
+    using I = TrackerConfig::Init;
+    TrackerConfig& tc = e.trackers;
+    if (e.type == T::MonoSlam) tc.enabled = true;  // a trackers section asks for them
+    t->boolean("enabled", tc.enabled);
+    if (e.type == T::Bot && !tc.enabled)
+      t->diag().error(t->get("enabled").Mark(), t->at("enabled"), "estimator type 'bot' is the trackers: they cannot be disabled");
+    if (t->choice<EM>("ego_motion", tc.ego_motion, {{"known_camera", EM::KnownCamera}, {"slam_camera", EM::SlamCamera}}) &&
+        e.type == T::Bot && tc.ego_motion == EM::SlamCamera)
+      t->diag().error(t->get("ego_motion").Mark(), t->at("ego_motion"),
+                      "estimator type 'bot' runs no SLAM: expected 'known_camera' (use type 'monoslam' for 'slam_camera')");
+    t->choice<I>("init", tc.init, {{"prior", I::Prior}, {"truth_sampled", I::TruthSampled}});
+    slam::BotOptions& b = tc.bank.bot;
+    if (auto p = t->section("prior")) {
+      p->number("inverse_depth_mean", b.inverse_depth_mean, above(0));
+      p->number("inverse_depth_sigma", b.inverse_depth_sigma, above(0));
+      p->number("sigma_velocity", b.sigma_velocity, above(0));
+      p->finish();
+    }
+    t->number("sigma_acc", b.sigma_acc, above(0));
+    t->number("gate_probability", b.gate_probability, exclusive(0, 1));
+    t->integer("max_trackers", tc.bank.max_trackers, 1);
+    t->integer("delete_after_misses", tc.bank.delete_after_misses, 1);
+    t->finish();
+  }
   if (auto p = r.section("initial")) {
     p->number("sigma_position_mm", e.init_sigma_position, above(0), Need::Optional, 1e-3);
     p->number("sigma_orientation_deg", e.init_sigma_orientation, above(0), Need::Optional, kDeg);

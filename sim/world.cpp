@@ -138,12 +138,13 @@ World::World(const Scenario& scenario, std::uint64_t run) : scenario_(scenario),
     ph.behaviour_rng.emplace_back(scenario.seed, run, "behaviour/" + oc.name);
   }
 
+  const std::uint64_t map_run = wc.fixed_map ? 0 : run;
   // Known-target points first (ids 0 .. n-1), then the point sets, one random stream each.
   int next_id = 0;
   for (const Eigen::Vector3d& p : wc.target.points) static_points_.push_back({next_id++, p});
   for (std::size_t k = 0; k < wc.points.size(); ++k) {
     const PointSetConfig& ps = wc.points[k];
-    slam::Rng rng(scenario.seed, run, "map/points/" + std::to_string(k));
+    slam::Rng rng(scenario.seed, map_run, "map/points/" + std::to_string(k));
     auto add = [&](const Eigen::Vector3d& p) { static_points_.push_back({next_id++, p}); };
     switch (ps.where) {
       case PointSetConfig::Where::Explicit:
@@ -203,7 +204,7 @@ World::World(const Scenario& scenario, std::uint64_t run) : scenario_(scenario),
   // Object features get the ids after the static points, object by object.
   for (std::size_t i = 0; i < wc.objects.size(); ++i) {
     const ObjectConfig& oc = wc.objects[i];
-    slam::Rng rng(scenario.seed, run, "map/object/" + oc.name);
+    slam::Rng rng(scenario.seed, map_run, "map/object/" + oc.name);
     for (int n = 0; n < oc.feature_count; ++n)
       object_features_.push_back({next_id++, static_cast<int>(i), sampleLateralSurface(oc.footprint, rng)});
   }

@@ -249,6 +249,8 @@ CameraEstimate MonoSlam::camera() const {
   c.P_pose = 0.5 * (c.P_pose + c.P_pose.transpose()).eval();
   c.v_w = x.segment<3>(CameraStateIndex::v);
   c.omega_c = x.segment<3>(CameraStateIndex::w);
+  c.P_rates = state_.P().block(b.offset + CameraStateIndex::v, b.offset + CameraStateIndex::v, 6, 6);
+  c.P_rates = 0.5 * (c.P_rates + c.P_rates.transpose()).eval();
   return c;
 }
 

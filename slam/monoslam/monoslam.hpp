@@ -54,6 +54,8 @@ struct CameraEstimate {
   Eigen::Matrix<double, 6, 6> P_pose = Eigen::Matrix<double, 6, 6>::Zero();  ///< [dp ; dtheta]
   Eigen::Vector3d v_w{0, 0, 0};
   Eigen::Vector3d omega_c{0, 0, 0};
+  /// Covariance of [v_w ; omega_c] (world-frame velocity, camera-frame angular velocity).
+  Eigen::Matrix<double, 6, 6> P_rates = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
 /// A map feature as a Euclidean point, when it can be one.

@@ -573,3 +573,64 @@ TEST_CASE("the hash ignores comments and layout", "[scenario][unit]") {
   REQUIRE(c.ok());
   CHECK(sim::scenarioHash(*c.scenario) != h);
 }
+
+TEST_CASE("estimator.trackers: type bot turns them on with the known camera; sections and mistakes", "[scenario][unit]") {
+  SECTION("type bot") {
+    const sim::LoadResult r = sim::loadScenarioText(kMinimal + "estimator:\n  type: bot\n", "t.yaml");
+    INFO(allErrors(r));
+    REQUIRE(r.ok());
+    const sim::TrackerConfig& t = r.scenario->estimator.trackers;
+    CHECK(r.scenario->estimator.type == sim::EstimatorConfig::Type::Bot);
+    CHECK(t.enabled);
+    CHECK(t.ego_motion == sim::TrackerConfig::EgoMotion::KnownCamera);
+    CHECK(t.init == sim::TrackerConfig::Init::Prior);
+    CHECK(t.bank.bot.inverse_depth_mean == 0.25);
+  }
+  SECTION("a trackers section with every key") {
+    const std::string text = kMinimal +
+                             "estimator:\n  trackers:\n    ego_motion: known_camera\n    init: truth_sampled\n"
+                             "    prior: {inverse_depth_mean: 0.2, inverse_depth_sigma: 0.1, sigma_velocity: 0.4}\n"
+                             "    sigma_acc: 0.03\n    gate_probability: 0.99\n    max_trackers: 7\n"
+                             "    delete_after_misses: 4\n";
+    const sim::LoadResult r = sim::loadScenarioText(text, "t.yaml");
+    INFO(allErrors(r));
+    REQUIRE(r.ok());
+    const sim::TrackerConfig& t = r.scenario->estimator.trackers;
+    CHECK(r.scenario->estimator.type == sim::EstimatorConfig::Type::MonoSlam);
+    CHECK(t.enabled);
+    CHECK(t.ego_motion == sim::TrackerConfig::EgoMotion::KnownCamera);
+    CHECK(t.init == sim::TrackerConfig::Init::TruthSampled);
+    CHECK(t.bank.bot.inverse_depth_mean == 0.2);
+    CHECK(t.bank.bot.inverse_depth_sigma == 0.1);
+    CHECK(t.bank.bot.sigma_velocity == 0.4);
+    CHECK(t.bank.bot.sigma_acc == 0.03);
+    CHECK(t.bank.bot.gate_probability == 0.99);
+    CHECK(t.bank.max_trackers == 7);
+    CHECK(t.bank.delete_after_misses == 4);
+  }
+  SECTION("no section: no trackers, SLAM on every feature") {
+    const sim::LoadResult r = sim::loadScenarioText(kMinimal, "t.yaml");
+    REQUIRE(r.ok());
+    CHECK_FALSE(r.scenario->estimator.trackers.enabled);
+  }
+  SECTION("type bot cannot take the SLAM camera") {
+    const std::string text = kMinimal + "estimator:\n  type: bot\n  trackers:\n    ego_motion: slam_camera\n";
+    const auto d = onlyError(sim::loadScenarioText(text, "t.yaml"));
+    checkAt(d, text, "slam_camera");
+    CHECK(d.path == "estimator.trackers.ego_motion");
+    CHECK(d.message.find("known_camera") != std::string::npos);
+  }
+  SECTION("an unknown ego-motion source lists the valid ones") {
+    const std::string text = kMinimal + "estimator:\n  trackers:\n    ego_motion: imu\n";
+    const auto d = onlyError(sim::loadScenarioText(text, "t.yaml"));
+    checkAt(d, text, "imu");
+    CHECK(d.message.find("known_camera") != std::string::npos);
+    CHECK(d.message.find("slam_camera") != std::string::npos);
+  }
+  SECTION("a misspelt key") {
+    const std::string text = kMinimal + "estimator:\n  trackers:\n    sigma_accel: 0.1\n";
+    const auto d = onlyError(sim::loadScenarioText(text, "t.yaml"));
+    CHECK(d.path == "estimator.trackers.sigma_accel");
+    CHECK(d.message.find("sigma_acc") != std::string::npos);
+  }
+}

@@ -455,7 +455,7 @@ def plot_pose_errors(run, plt):
 # ---------------------------------------------------------------------------------------
 # Monte Carlo folder.
 
-MC_STATS = [("pose", 6), ("position", 3), ("orientation", 3)]
+MC_STATS = [("pose", 6), ("position", 3), ("orientation", 3), ("tracker", 6)]
 
 
 def _band_columns(header, stat):
@@ -520,7 +520,7 @@ def load_mc(folder):
         if col not in header:
             if stat == "pose":
                 required.append(col)  # read_csv names it as missing
-            continue  # position and orientation are optional
+            continue  # position, orientation and tracker are optional
         band = _band_columns(header, stat)
         if band is None:
             raise BadInput("%s:1: missing band columns for '%s'; expected '%s_lower' and '%s_upper'%s (found: %s)" %
@@ -532,6 +532,11 @@ def load_mc(folder):
     data = {k: np.array(v) for k, v in d.items()}
     if data["t"].size == 0:
         raise BadInput("%s: no data lines; expected one line per frame" % anees_path)
+    # A statistic with no value at all (no camera estimate for trackers on a known camera,
+    # no trackers in a MonoSLAM batch) gets no panel.
+    stats = [st for st in stats if np.any(np.isfinite(data[st[2]]))]
+    if not stats:
+        raise BadInput("%s: every ANEES column is empty (nan); nothing to plot" % anees_path)
     summary = read_json(summary_path)
     return {"folder": folder, "anees": data, "stats": stats, "summary": summary,
             "per_run": _per_run_means(folder, summary)}
@@ -603,6 +608,131 @@ def plot_nees_histogram(mc, plt):
 
 
 # ---------------------------------------------------------------------------------------
+# `slambot observe` folders: observe.csv (one study) and sweep.csv (one row per value).
+
+OBSERVE_COLUMNS = ["t", "bearings", "rank", "index", "pcrb_position", "pcrb_velocity", "runs_scored",
+                   "rmse_position", "rmse_velocity", "anees", "anees_lower", "anees_upper"]
+
+
+def load_observe(folder):
+    import numpy as np
+    path = _require_file(folder, "observe.csv", "the observability timeline (written by `slambot observe`)")
+    d = {k: np.array(v) for k, v in read_csv(path, OBSERVE_COLUMNS, ["rank_estimate", "index_estimate"]).items()}
+    if d["t"].size == 0:
+        raise BadInput("%s: no data lines; expected one line per frame" % path)
+    summary_path = os.path.join(folder, "observe_summary.json")
+    summary = read_json(summary_path) if os.path.isfile(summary_path) else {}
+    return {"folder": folder, "data": d, "summary": summary}
+
+
+def plot_observe(obs, plt):
+    import numpy as np
+    d = obs["data"]
+    s = obs["summary"]
+    t = d["t"]
+    on = d["bearings"] > 0
+    has_runs = np.any(d["runs_scored"] > 0)
+    n = 3 if has_runs else 2
+    fig, axes = plt.subplots(n, 1, figsize=(9, 2.8 * n), sharex=True)
+    ax = axes[0]
+    idx = d["index"]
+    ok = on & np.isfinite(idx) & (idx > 0)
+    ax.semilogy(t[ok], idx[ok], color="tab:blue", lw=1.2, label="observability index (truth)")
+    if "index_estimate" in d:
+        ie = d["index_estimate"]
+        oke = np.isfinite(ie) & (ie > 0)
+        if np.any(oke):
+            ax.semilogy(t[oke], ie[oke], color="tab:orange", lw=1.0, ls="--", label="index along run 0's estimate")
+    ax.set_ylabel("sigma_6 / sigma_1")
+    ax.grid(True, which="both", alpha=0.3)
+    ax2 = ax.twinx()
+    ax2.plot(t[on], d["rank"][on], color="black", lw=1.0, drawstyle="steps-mid", label="rank (truth)")
+    ax2.set_ylim(0, 7.5)
+    ax2.set_ylabel("rank of O_k (6 = observable)")
+    lines = ax.get_legend_handles_labels()
+    lines2 = ax2.get_legend_handles_labels()
+    ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc="best", fontsize=8, framealpha=0.85)
+    title = "Observability along feature %s — %s" % (s.get("feature", "?"), s.get("scenario", os.path.basename(
+        os.path.normpath(obs["folder"]))))
+    ax.set_title(title)
+    ax = axes[1]
+    for col, bound, name, colour in [("rmse_position", "pcrb_position", "position [m]", "tab:blue"),
+                                     ("rmse_velocity", "pcrb_velocity", "velocity [m/s]", "tab:red")]:
+        b = d[bound]
+        okb = np.isfinite(b) & (b > 0)
+        ax.semilogy(t[okb], b[okb], color=colour, lw=1.0, ls="--", label="PCRB " + name)
+        r = d[col]
+        okr = np.isfinite(r) & (r > 0)
+        if np.any(okr):
+            ax.semilogy(t[okr], r[okr], color=colour, lw=1.2, label="tracker RMSE " + name)
+    ax.set_ylabel("error")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="best", fontsize=8, framealpha=0.85)
+    if has_runs:
+        ax = axes[2]
+        v, lo, hi = d["anees"], d["anees_lower"], d["anees_upper"]
+        okv = np.isfinite(v) & (v > 0)
+        ax.fill_between(t, lo, hi, color="tab:green", alpha=0.18, step="mid", label="95% band for the runs at t")
+        ax.axhline(6, color="tab:green", lw=1, ls="--", label="expected value 6")
+        ax.plot(t[okv], v[okv], color="tab:blue", lw=1.2, label="tracker ANEES (world position and velocity)")
+        _nees_axis_scale(ax, v[okv], lo[np.isfinite(lo)], hi[np.isfinite(hi)])
+        ax.set_ylabel("ANEES (6 dof)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="best", fontsize=8, framealpha=0.85)
+    axes[-1].set_xlabel("time t [s]")
+    fig.tight_layout()
+    return fig
+
+
+SWEEP_COLUMNS = ["value", "final_rank", "final_index", "pcrb_position", "rmse_position", "pcrb_velocity",
+                 "rmse_velocity"]
+
+
+def load_sweep(folder):
+    import numpy as np
+    path = _require_file(folder, "sweep.csv", "the sweep table (written by `slambot observe --sweep`)")
+    d = {k: np.array(v) for k, v in read_csv(path, SWEEP_COLUMNS).items()}
+    if d["value"].size == 0:
+        raise BadInput("%s: no data lines; expected one line per swept value" % path)
+    meta_path = os.path.join(folder, "sweep.json")
+    meta = read_json(meta_path) if os.path.isfile(meta_path) else {}
+    return {"folder": folder, "data": d, "meta": meta}
+
+
+def plot_sweep(sw, plt):
+    import numpy as np
+    d = sw["data"]
+    key = sw["meta"].get("key", "swept value")
+    x = d["value"]
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    ax = axes[0]
+    idx = d["final_index"]
+    ok = np.isfinite(idx) & (idx > 0)
+    ax.semilogy(x[ok], idx[ok], "o-", color="tab:blue", label="final observability index")
+    for xi, r, i in zip(x, d["final_rank"], idx):
+        if np.isfinite(r) and np.isfinite(i) and i > 0:
+            ax.annotate("rank %d" % int(r), (xi, i), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    ax.set_ylabel("sigma_6 / sigma_1")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title("Observability and final errors against %s — %s" % (key, sw["meta"].get("scenario", "")))
+    ax = axes[1]
+    for col, bound, name, colour in [("rmse_position", "pcrb_position", "position [m]", "tab:blue"),
+                                     ("rmse_velocity", "pcrb_velocity", "velocity [m/s]", "tab:red")]:
+        okb = np.isfinite(d[bound]) & (d[bound] > 0)
+        ax.semilogy(x[okb], d[bound][okb], "s--", color=colour, mfc="none", label="PCRB " + name)
+        okr = np.isfinite(d[col]) & (d[col] > 0)
+        if np.any(okr):
+            ax.semilogy(x[okr], d[col][okr], "o-", color=colour, label="tracker RMSE " + name)
+    ax.set_xlabel(key)
+    ax.set_ylabel("final error")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+# ---------------------------------------------------------------------------------------
 
 def write_all(figures, out_dir, plt):
     """Draw every figure to a temporary name, then rename them all; nothing is left on failure."""
@@ -663,11 +793,18 @@ def main(argv):
     out_dir = argv[2] if len(argv) == 3 else folder
     try:
         if not os.path.isdir(folder):
-            raise BadInput("%s: no such folder; expected a run folder (`slambot run --out`) or a Monte Carlo folder "
-                           "(`slambot mc`)" % folder)
+            raise BadInput("%s: no such folder; expected a run folder (`slambot run --out`), a Monte Carlo folder "
+                           "(`slambot mc`) or an observe folder (`slambot observe`)" % folder)
+        is_sweep = os.path.exists(os.path.join(folder, "sweep.csv"))
+        is_observe = os.path.exists(os.path.join(folder, "observe.csv"))
         is_mc = os.path.exists(os.path.join(folder, "anees.csv")) or \
             os.path.exists(os.path.join(folder, "mc_summary.json"))
-        data = load_mc(folder) if is_mc else load_run(folder)
+        if is_sweep:
+            data = load_sweep(folder)
+        elif is_observe:
+            data = load_observe(folder)
+        else:
+            data = load_mc(folder) if is_mc else load_run(folder)
     except BadInput as e:
         sys.stderr.write("slambot plot: %s\n" % e)
         return EXIT_BAD_INPUT
@@ -684,7 +821,11 @@ def main(argv):
         return EXIT_FAILURE
     try:
         os.makedirs(out_dir, exist_ok=True)
-        if is_mc:
+        if is_sweep:
+            figures = [("sweep", plot_sweep(data, plt))]
+        elif is_observe:
+            figures = [("observe", plot_observe(data, plt))]
+        elif is_mc:
             figures = [("anees", plot_anees(data, plt))]
             if data["per_run"] is not None and data["per_run"].size and any(data["per_run"] == data["per_run"]):
                 figures.append(("nees_histogram", plot_nees_histogram(data, plt)))

@@ -33,6 +33,10 @@ class Progress {
   int last_pct_ = -1;
 };
 
+/// Draw the PNGs of a run, Monte Carlo, observe or sweep folder with
+/// tools/plot/slambot_plot.py into `out` (empty: the folder itself); its exit code.
+int plotFolder(const std::string& dir, const std::string& out);
+
 /// A subcommand: `setup` adds it to the app and returns the function to run when chosen.
 using CommandSetup = std::function<std::function<int()>(CLI::App& app)>;
 

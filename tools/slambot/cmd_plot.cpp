@@ -60,7 +60,10 @@ std::string findScript(std::vector<std::string>* tried) {
   return "";
 }
 
-int runPlot(const PlotArgs& a) {
+}  // namespace
+
+int cli::plotFolder(const std::string& dir, const std::string& out) {
+  PlotArgs a{dir, out};
   std::vector<std::string> tried;
   const std::string script = findScript(&tried);
   if (script.empty()) {
@@ -102,13 +105,15 @@ int runPlot(const PlotArgs& a) {
   return cli::kExitFailure;
 }
 
+namespace {
+
 const cli::RegisterCommand kPlot(70, [](CLI::App& app) -> std::function<int()> {
   auto a = std::make_shared<PlotArgs>();
   CLI::App* c = app.add_subcommand(
       "plot", "Plot a run folder (slambot run --out) or a Monte Carlo folder (slambot mc) as PNGs");
   c->add_option("dir", a->dir, "Run or Monte Carlo folder")->required();
   c->add_option("--out", a->out, "Folder for the PNGs (created if missing); default: DIR itself");
-  return [a, c]() { return *c ? runPlot(*a) : -1; };
+  return [a, c]() { return *c ? cli::plotFolder(a->dir, a->out) : -1; };
 });
 
 }  // namespace
