@@ -3,6 +3,7 @@
 #include "slam/bot/bearing_only_tracker.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -36,40 +37,40 @@ Vec7 botPredict(const Vec7& x, const EgoMotion& m, const Eigen::Vector3d& a, Mat
   using I = BotStateIndex;
   const Vec3 X = x.segment<3>(I::X);
   const double w = x(I::w);
-  const Vec3 v = x.segment<3>(I::v);
+  const Vec3 u = x.segment<3>(I::u);
   const double dt = m.dt;
 
-  // Displacement of the target over the step in frame-k coordinates, s = v dt + a dt^2/2,
-  // and its velocity at the end of the step, u = v + a dt (both before the camera turns).
-  const Vec3 s = v * dt + a * (0.5 * dt * dt);
-  const Vec3 u = v + a * dt;
-  // Homogeneous point after the step but still in frame k: q = X' + w s = w (p_c + s).
-  const Vec3 q = X + w * s;
+  // With u = w v the whole state is homogeneous (scaled by w) and the step is linear in it
+  // for a = 0: the target's displacement w (v dt + a dt^2/2) = u dt + w a dt^2/2 and its
+  // scaled velocity at the end of the step u + w a dt, both before the camera turns.
+  const Vec3 q = X + u * dt + (0.5 * w * dt * dt) * a;
+  const Vec3 u1 = u + (w * dt) * a;
 
   Vec7 out;
   out.segment<3>(I::X) = m.R * q + w * m.T;
   out(I::w) = w;
-  out.segment<3>(I::v) = m.R * u;
+  out.segment<3>(I::u) = m.R * u1;
 
   if (J_x) {
     J_x->setZero();
     J_x->block<3, 3>(I::X, I::X) = m.R;
-    J_x->block<3, 1>(I::X, I::w) = m.R * s + m.T;
-    J_x->block<3, 3>(I::X, I::v) = (w * dt) * m.R;
+    J_x->block<3, 1>(I::X, I::w) = m.R * ((0.5 * dt * dt) * a) + m.T;
+    J_x->block<3, 3>(I::X, I::u) = dt * m.R;
     (*J_x)(I::w, I::w) = 1.0;
-    J_x->block<3, 3>(I::v, I::v) = m.R;
+    J_x->block<3, 1>(I::u, I::w) = m.R * (dt * a);
+    J_x->block<3, 3>(I::u, I::u) = m.R;
   }
   if (J_m) {
     // R Exp(dtheta) q = R q - R [q]x dtheta + O(|dtheta|^2); T + dT enters scaled by w.
     J_m->setZero();
     J_m->block<3, 3>(I::X, 0) = w * Mat3::Identity();
     J_m->block<3, 3>(I::X, 3) = -m.R * hat(q);
-    J_m->block<3, 3>(I::v, 3) = -m.R * hat(u);
+    J_m->block<3, 3>(I::u, 3) = -m.R * hat(u1);
   }
   if (J_a) {
     J_a->setZero();
     J_a->block<3, 3>(I::X, 0) = (0.5 * w * dt * dt) * m.R;
-    J_a->block<3, 3>(I::v, 0) = dt * m.R;
+    J_a->block<3, 3>(I::u, 0) = (w * dt) * m.R;
   }
   return out;
 }
@@ -95,24 +96,26 @@ bool botToWorld(const Vec7& x, const SE3& T_wc, Vec6* y, Eigen::Matrix<double, 6
   assert(y != nullptr);
   const Vec3 X = x.segment<3>(I::X);
   const double w = x(I::w);
-  const Vec3 v = x.segment<3>(I::v);
+  const Vec3 u = x.segment<3>(I::u);
   if (!x.allFinite() || !(std::abs(w) > kFiniteRatio * X.norm())) return false;
   const double iw = 1.0 / w;
   const Vec3 p_c = X * iw;
+  const Vec3 v_c = u * iw;
   y->head<3>() = T_wc.R * p_c + T_wc.t;
-  y->tail<3>() = T_wc.R * v;
+  y->tail<3>() = T_wc.R * v_c;
   if (J_y_x) {
     J_y_x->setZero();
     J_y_x->block<3, 3>(0, I::X) = iw * T_wc.R;
     J_y_x->block<3, 1>(0, I::w) = -iw * (T_wc.R * p_c);
-    J_y_x->block<3, 3>(3, I::v) = T_wc.R;
+    J_y_x->block<3, 1>(3, I::w) = -iw * (T_wc.R * v_c);
+    J_y_x->block<3, 3>(3, I::u) = iw * T_wc.R;
   }
   if (J_y_pose) {
     // (R Exp(dtheta), t + dp): R Exp(dtheta) b = R b - R [b]x dtheta.
     J_y_pose->setZero();
     J_y_pose->block<3, 3>(0, 0) = Mat3::Identity();
     J_y_pose->block<3, 3>(0, 3) = -T_wc.R * hat(p_c);
-    J_y_pose->block<3, 3>(3, 3) = -T_wc.R * hat(v);
+    J_y_pose->block<3, 3>(3, 3) = -T_wc.R * hat(v_c);
   }
   return true;
 }
@@ -126,14 +129,21 @@ BearingOnlyTracker::BearingOnlyTracker(const Pinhole& cam, const BotOptions& opt
   Eigen::Matrix<double, 3, 2> J_ray_uv;
   x_.setZero();
   x_.segment<3>(I::X) = backProject(cam, uv, &J_ray_uv);
-  x_(I::w) = options.inverse_depth_mean;
-  x_.segment<3>(I::v) = v0;
+  const double w0 = options.inverse_depth_mean;
+  x_(I::w) = w0;
+  x_.segment<3>(I::u) = w0 * v0;
   // The ray is linear in the pixel, so its covariance is exact: J diag(s^2, s^2) J^T, with a
   // zero row and column for Z' = 1 (that pins the homogeneous scale at initialisation).
+  // u = w v with w ~ N(w0, sw^2) and v ~ N(v0, sv^2 I) independent has, exactly,
+  // cov(u) = w0^2 sv^2 I + sw^2 v0 v0^T + sw^2 sv^2 I and cov(u, w) = sw^2 v0.
+  const double sw2 = options.inverse_depth_sigma * options.inverse_depth_sigma;
+  const double sv2 = options.sigma_velocity * options.sigma_velocity;
   P_.setZero();
   P_.block<3, 3>(I::X, I::X) = (sigma_px * sigma_px) * (J_ray_uv * J_ray_uv.transpose());
-  P_(I::w, I::w) = options.inverse_depth_sigma * options.inverse_depth_sigma;
-  P_.block<3, 3>(I::v, I::v) = (options.sigma_velocity * options.sigma_velocity) * Mat3::Identity();
+  P_(I::w, I::w) = sw2;
+  P_.block<3, 3>(I::u, I::u) = (w0 * w0 * sv2 + sw2 * sv2) * Mat3::Identity() + sw2 * (v0 * v0.transpose());
+  P_.block<3, 1>(I::u, I::w) = sw2 * v0;
+  P_.block<1, 3>(I::w, I::u) = sw2 * v0.transpose();
 }
 
 BearingOnlyTracker::BearingOnlyTracker(const Pinhole& cam, const BotOptions& options, const Vec7& x, const Mat7& P)
@@ -143,9 +153,17 @@ void BearingOnlyTracker::predict(const EgoMotion& m) {
   Mat7 J_x;
   Eigen::Matrix<double, 7, 6> J_m;
   Eigen::Matrix<double, 7, 3> J_a;
+  using I = BotStateIndex;
+  // The acceleration enters scaled by w (J_a is proportional to w): its covariance uses the
+  // second moment E[w^2] = w^2 + P_ww rather than w^2, which would vanish at w = 0.
+  const double w = x_(I::w);
+  const double w2 = w * w + std::max(P_(I::w, I::w), 0.0);
   x_ = botPredict(x_, m, Vec3::Zero(), &J_x, &J_m, &J_a);
-  const double qa = options_.sigma_acc * options_.sigma_acc;
-  Mat7 P = J_x * P_ * J_x.transpose() + qa * (J_a * J_a.transpose());
+  Eigen::Matrix<double, 7, 3> G = Eigen::Matrix<double, 7, 3>::Zero();  // J_a / w
+  G.block<3, 3>(I::X, 0) = (0.5 * m.dt * m.dt) * m.R;
+  G.block<3, 3>(I::u, 0) = m.dt * m.R;
+  const double qa = options_.sigma_acc * options_.sigma_acc * w2;
+  Mat7 P = J_x * P_ * J_x.transpose() + qa * (G * G.transpose());
   if (!m.cov.isZero(0.0)) P.noalias() += J_m * m.cov * J_m.transpose();
   P_ = 0.5 * (P + P.transpose());
 }

@@ -1,9 +1,13 @@
 #pragma once
 // Bearing-only tracker (BOT) of one moving feature: a robocentric EKF whose state is the
-// feature's position in inverse scaling in the CURRENT camera frame plus its velocity,
-// x = [X' Y' Z' w | v], p_c = [X' Y' Z'] / w, v = the target's world velocity written in
-// current-camera coordinates. The camera's ego-motion between frames moves the state (and
-// its uncertainty enters the tracker); the measurement is the pixel K proj([X' Y' Z']).
+// feature's position in inverse scaling in the CURRENT camera frame plus its velocity, also
+// in inverse scaling: x = [X' Y' Z' w | u], p_c = [X' Y' Z'] / w, v = u / w the target's world
+// velocity written in current-camera coordinates. Scaling the velocity by w too makes the
+// whole state homogeneous and the motion model linear in it (the pseudo-linear model of
+// slam/observability); with v itself in the state the product w v dt is linearised and the
+// filter is inconsistent once both are uncertain (docs/bot.md, "Why u = w v"). The camera's
+// ego-motion between frames moves the state (and its uncertainty enters the tracker); the
+// measurement is the pixel K proj([X' Y' Z']).
 // Derivations: docs/bot.md.
 
 #include <Eigen/Core>
@@ -20,7 +24,7 @@ using Mat7 = Eigen::Matrix<double, 7, 7>;
 struct BotStateIndex {
   static constexpr int X = 0;  ///< X' Y' Z' (3)
   static constexpr int w = 3;  ///< inverse scale (1)
-  static constexpr int v = 4;  ///< velocity (3) [m/s], current-camera coordinates
+  static constexpr int u = 4;  ///< scaled velocity u = w v (3) [1/s], current-camera coordinates
 };
 
 /// Camera motion from frame k to frame k+1 as it acts on coordinates: p_{c,k+1} = R p_{c,k} + T,
@@ -46,7 +50,7 @@ struct BotOptions {
 };
 
 /// One step of the model with its Jacobians (all optional):
-///   X'+ = R (X' + w (v dt + a dt^2 / 2)) + w T,   w+ = w,   v+ = R (v + a dt),
+///   X'+ = R (X' + u dt + w a dt^2 / 2) + w T,   w+ = w,   u+ = R (u + w a dt),
 /// a the target's acceleration over the step (process noise, zero mean). J_x (7x7) w.r.t.
 /// the state, J_m (7x6) w.r.t. the ego-motion perturbation [dT ; dtheta], J_a (7x3) w.r.t. a.
 Vec7 botPredict(const Vec7& x, const EgoMotion& m, const Eigen::Vector3d& a, Mat7* J_x = nullptr,
@@ -57,7 +61,7 @@ Vec7 botPredict(const Vec7& x, const EgoMotion& m, const Eigen::Vector3d& a, Mat
 bool botMeasure(const Pinhole& cam, const Vec7& x, Eigen::Vector2d* uv,
                 Eigen::Matrix<double, 2, 7>* J_uv_x = nullptr);
 
-/// The tracked point in the world: p_w = t_wc + R_wc X'/w, v_w = R_wc v, as y = [p_w ; v_w]
+/// The tracked point in the world: p_w = t_wc + R_wc X'/w, v_w = R_wc u/w, as y = [p_w ; v_w]
 /// with J_y_x (6x7) and J_y_pose (6x6, w.r.t. the camera pose perturbation [dp ; dtheta]).
 /// Returns false when |w| <= 1e-10 |X'| (at infinity: no finite point).
 bool botToWorld(const Vec7& x, const SE3& T_wc, Vec6* y, Eigen::Matrix<double, 6, 7>* J_y_x = nullptr,
@@ -68,14 +72,15 @@ class BearingOnlyTracker {
  public:
   /// Undelayed initialisation from pixel uv with pixel sd sigma_px: X' = backProject(uv)
   /// (z = 1, so 1/w is the depth along the optical axis), w = options.inverse_depth_mean,
-  /// v = v0; P block-diagonal from the pixel noise, inverse_depth_sigma and sigma_velocity.
+  /// u = w v0; P from the pixel noise, inverse_depth_sigma and sigma_velocity (the exact
+  /// covariance of the product u = w v of the two independent priors).
   BearingOnlyTracker(const Pinhole& cam, const BotOptions& options, const Eigen::Vector2d& uv, double sigma_px,
                      const Eigen::Vector3d& v0 = Eigen::Vector3d::Zero());
   /// A tracker from a given state and covariance (tests, other initialisations).
   BearingOnlyTracker(const Pinhole& cam, const BotOptions& options, const Vec7& x, const Mat7& P);
 
-  /// Propagate through the ego-motion m: P <- J_x P J_x^T + J_a Q_a J_a^T + J_m m.cov J_m^T,
-  /// Q_a = sigma_acc^2 I3.
+  /// Propagate through the ego-motion m: P <- J_x P J_x^T + sigma_acc^2 E[w^2] G G^T +
+  /// J_m m.cov J_m^T, G = J_a / w (the acceleration noise enters scaled by w).
   void predict(const EgoMotion& m);
 
   struct UpdateResult {

@@ -15,6 +15,11 @@ void TrackerBank::predict(const EgoMotion& m) {
   for (auto& [id, e] : trackers_) e.tracker.predict(m);
 }
 
+void TrackerBank::update(const Frame& moving, const SE3& T_wc) {
+  pose_ = T_wc;
+  update(moving);
+}
+
 void TrackerBank::update(const Frame& moving) {
   TrackerBankReport rep;
   auto isRetired = [this](int id) { return std::binary_search(retired_.begin(), retired_.end(), id); };
@@ -57,7 +62,12 @@ void TrackerBank::update(const Frame& moving) {
     // Beyond the cap a new feature is skipped, not retired: it may get a tracker at a later
     // frame once others have been deleted.
     if (size() >= options_.max_trackers) continue;
-    trackers_.emplace(id, Entry{BearingOnlyTracker(cam_, options_.bot, f->uv, f->sigma), moving.index, 0, 0});
+    BotOptions bot = options_.bot;
+    Eigen::Vector3d v0 = Eigen::Vector3d::Zero();
+    double w0 = bot.inverse_depth_mean;
+    if (prior_means_ && prior_means_(id, pose_, &w0, &v0)) bot.inverse_depth_mean = w0;
+    else v0.setZero();
+    trackers_.emplace(id, Entry{BearingOnlyTracker(cam_, bot, f->uv, f->sigma, v0), moving.index, 0, 0});
     ++rep.created;
   }
   rep.trackers = size();

@@ -4,6 +4,7 @@
 // deleted after repeated misses, capped in number. Who decides which features are moving is
 // the caller's business (truth labels now, the classifier later).
 
+#include <functional>
 #include <map>
 #include <vector>
 
@@ -44,6 +45,16 @@ class TrackerBank {
   /// frame), create trackers for ids not seen before (up to the cap; deleted ids are not
   /// tracked again), delete those that missed delete_after_misses frames in a row.
   void update(const Frame& moving);
+  /// The same, with the pose T_wc of the camera the trackers ride on at this frame, which a
+  /// prior provider (setPriorMeans) needs.
+  void update(const Frame& moving, const SE3& T_wc);
+
+  /// Where new trackers take the means of their prior from: provider(id, T_wc, &w, &v)
+  /// returns true and sets w and v (camera frame) for feature id, or false for the defaults
+  /// (BotOptions::inverse_depth_mean, v = 0). The simulator's `truth_sampled` initialisation
+  /// draws them around the truth; the sd stay those of BotOptions.
+  using PriorMeans = std::function<bool(int id, const SE3& T_wc, double* w, Eigen::Vector3d* v)>;
+  void setPriorMeans(PriorMeans provider) { prior_means_ = std::move(provider); }
 
   /// World-frame estimates given the camera pose T_wc (and, if not null, its 6x6 covariance
   /// in the pose perturbation, added through J_y_pose: the tracker and the camera estimate
@@ -67,6 +78,8 @@ class TrackerBank {
   std::map<int, Entry> trackers_;
   std::vector<int> retired_;  // sorted ids never to be tracked again
   TrackerBankReport report_;
+  PriorMeans prior_means_;
+  SE3 pose_;  // of the current update, for prior_means_
 };
 
 }  // namespace slam

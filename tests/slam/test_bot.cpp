@@ -158,7 +158,7 @@ SE3 circlingPose(const Vec3& c, double rho, double phi) {
 // The tracker state of a true target (p_w, v_w) seen from T_wc, with homogeneous scale w.
 Vec7 stateFromTruth(const SE3& T_wc, const Vec3& p_w, const Vec3& v_w, double w) {
   const Vec3 p_c = T_wc.R.transpose() * (p_w - T_wc.t);
-  return botState(w * p_c, w, T_wc.R.transpose() * v_w);
+  return botState(w * p_c, w, w * (T_wc.R.transpose() * v_w));  // u = w v
 }
 
 // Two-sided interval of the mean of `runs` chi-square(dof) values at the given confidence.
@@ -217,12 +217,12 @@ TEST_CASE("botPredict equals the model equations", "[bot][unit]") {
   const Vec7 x = testStates()[0].x;
   const EgoMotion m = testEgoMotions()[1].m;
   const Vec3 a(0.3, -0.2, 0.5);
-  const Vec3 X = x.head<3>(), v = x.tail<3>();
+  const Vec3 X = x.head<3>(), u = x.tail<3>();
   const double w = x(3), dt = m.dt;
   const Vec7 y = botPredict(x, m, a);
-  CHECK_MATRIX_NEAR(y.head<3>(), m.R * (X + w * (v * dt + a * dt * dt / 2.0)) + w * m.T, 1e-15);
+  CHECK_MATRIX_NEAR(y.head<3>(), m.R * (X + u * dt + w * a * dt * dt / 2.0) + w * m.T, 1e-15);
   CHECK(y(3) == w);
-  CHECK_MATRIX_NEAR(y.tail<3>(), m.R * (v + a * dt), 1e-15);
+  CHECK_MATRIX_NEAR(y.tail<3>(), m.R * (u + w * a * dt), 1e-15);
 }
 
 TEST_CASE("botMeasure J_uv_x matches central differences and is zero on w and v", "[bot][jacobian]") {
@@ -290,7 +290,7 @@ TEST_CASE("botToWorld J_y_x and J_y_pose match central differences", "[bot][jaco
       REQUIRE(botToWorld(s.x, p.T, &y, &J_y_x, &J_y_pose));
       const Vec3 X = s.x.head<3>();
       CHECK_MATRIX_NEAR(y.head<3>(), p.T.t + p.T.R * X / s.x(3), 1e-12 * std::max(1.0, y.cwiseAbs().maxCoeff()));
-      CHECK_MATRIX_NEAR(y.tail<3>(), p.T.R * s.x.tail<3>(), 1e-12);
+      CHECK_MATRIX_NEAR(y.tail<3>(), p.T.R * s.x.tail<3>() / s.x(3), 1e-12 * std::max(1.0, y.cwiseAbs().maxCoeff()));
 
       auto world = [](const Vec7& x, const SE3& T) {
         Vec6 out;
@@ -372,7 +372,7 @@ TEST_CASE("noise-free prediction follows a true constant-velocity target exactly
       INFO("frame " << k);
       CHECK(x(3) == 0.7);
       CHECK_MATRIX_NEAR(x.head<3>() / x(3), truth.head<3>(), 1e-11);
-      CHECK_MATRIX_NEAR(x.tail<3>(), truth.tail<3>(), 1e-12);
+      CHECK_MATRIX_NEAR(x.tail<3>() / x(3), truth.tail<3>(), 1e-12);
     }
   }
 }
@@ -392,7 +392,7 @@ TEST_CASE("prediction with a known constant acceleration integrates it exactly",
     x = botPredict(x, egoMotionBetween(poseAt(k - 1), poseAt(k), dt), a_c);
     const Vec7 truth = stateFromTruth(poseAt(k), p_w, v_w, 1.0);
     CHECK_MATRIX_NEAR(x.head<3>() / x(3), truth.head<3>(), 1e-11);
-    CHECK_MATRIX_NEAR(x.tail<3>(), truth.tail<3>(), 1e-12);
+    CHECK_MATRIX_NEAR(x.tail<3>() / x(3), truth.tail<3>(), 1e-12);
   }
 }
 
@@ -421,7 +421,7 @@ TEST_CASE("a new tracker predicts its own pixel for any prior and 1/w is the opt
         CHECK_MATRIX_NEAR(h, uv, 1e-12);
         CHECK(t.x()(3) == w0);
         CHECK(t.x()(2) == 1.0);  // Z' = 1, so p_c = X'/w has z = 1/w
-        CHECK_MATRIX_NEAR(t.x().tail<3>(), v0, 0.0);
+        CHECK_MATRIX_NEAR(t.x().tail<3>(), w0 * v0, 0.0);  // u = w v
         if (w0 > 1e-6) CHECK(std::abs((t.x().head<3>() / w0).z() - 1.0 / w0) <= 1e-12 / w0);
         CHECK(t.healthy());
       }
@@ -442,8 +442,17 @@ TEST_CASE("the initial covariance is the pixel noise on the ray, the inverse dep
   expected(0, 0) = 4.0 / (400.0 * 400.0);
   expected(1, 1) = 4.0 / (520.0 * 520.0);
   expected(3, 3) = 0.04;
-  expected.block<3, 3>(4, 4) = 0.49 * Mat3::Identity();
+  // u = w v, v0 = 0: var(u_i) = w0^2 sv^2 + sw^2 sv^2 (w0 the default 0.25), no cross term.
+  expected.block<3, 3>(4, 4) = (0.0625 * 0.49 + 0.04 * 0.49) * Mat3::Identity();
   CHECK_MATRIX_NEAR(t.P(), expected, 1e-15);
+  // With v0 != 0 the product adds sw^2 v0 v0^T and cov(u, w) = sw^2 v0.
+  const Vec3 v0(0.3, -0.5, 0.1);
+  const BearingOnlyTracker t2(cam, opt, Vec2(100, 200), 2.0, v0);
+  const Mat3 P_uu = (0.0625 * 0.49 + 0.04 * 0.49) * Mat3::Identity() + 0.04 * v0 * v0.transpose();
+  const Mat3 P_uu_got = t2.P().block<3, 3>(4, 4);
+  const Vec3 P_uw = 0.04 * v0, P_uw_got = t2.P().block<3, 1>(4, 3);
+  CHECK_MATRIX_NEAR(P_uu_got, P_uu, 1e-15);
+  CHECK_MATRIX_NEAR(P_uw_got, P_uw, 1e-15);
 }
 
 TEST_CASE("predict propagates P with the process noise and the ego-motion covariance", "[bot][unit]") {
@@ -465,7 +474,11 @@ TEST_CASE("predict propagates P with the process noise and the ego-motion covari
   const Vec7 x1 = botPredict(x0, m, Vec3::Zero(), &J_x, &J_m, &J_a);
   BearingOnlyTracker t(cam, opt, x0, P0);
   t.predict(m);
-  const Mat7 expected = J_x * P0 * J_x.transpose() + 0.09 * J_a * J_a.transpose() + J_m * C * J_m.transpose();
+  // The acceleration enters scaled by w: its noise uses E[w^2] = w^2 + P_ww (J_a = w G).
+  const double w = x0(3);
+  REQUIRE(w != 0.0);
+  const Mat7 expected = J_x * P0 * J_x.transpose() + 0.09 * ((w * w + 0.02) / (w * w)) * J_a * J_a.transpose() +
+                        J_m * C * J_m.transpose();
   CHECK_MATRIX_NEAR(t.x(), x1, 0.0);
   CHECK_MATRIX_NEAR(t.P(), expected, 1e-15);
   CHECK(t.P() == t.P().transpose());

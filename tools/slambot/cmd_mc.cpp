@@ -68,6 +68,14 @@ void printSummary(const nlohmann::json& j, const std::string& dir) {
     }
     std::printf("landmark      %7s   (pooled over %lld values)\n", num(j["anees"]["landmark"]["pooled"]).c_str(),
                 j["anees"]["landmark"]["values"].get<long long>());
+    if (j["anees"].contains("tracker") && j["anees"]["tracker"]["values"].get<long long>() > 0) {
+      const auto& t = j["anees"]["tracker"];
+      std::printf("tracker       %7s   (6 dof, pooled over %lld values); frames in band %s, from frame %d on %s\n",
+                  num(t["pooled"]).c_str(), t["values"].get<long long>(), num(t["fraction_inside"]).c_str(),
+                  t["settled"]["first_frame"].get<int>(), num(t["settled"]["fraction_inside"]).c_str());
+      std::printf("tracker RMSE  position %s m, velocity %s m/s\n", num(j["tracker_rmse"]["position_m"], "%.4f").c_str(),
+                  num(j["tracker_rmse"]["velocity_mps"], "%.4f").c_str());
+    }
     std::printf("NIS per dof   %7s\n", num(j["nis"]["per_dof"]).c_str());
     std::printf("ANEES         pooled over runs and frames; 'frames inside': fraction of frames whose ANEES is in\n"
                 "              its band for that frame's number of valid runs (anees.csv has them per frame)\n");
