@@ -20,7 +20,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     for (const Run& r : runs) {
       if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
       const auto items = r.counters.find("items_per_second");
-      rows_.push_back({r.benchmark_name(), r.GetAdjustedRealTime(),
+      // In seconds: benchmarks of one program may report in different time units.
+      rows_.push_back({r.benchmark_name(), r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit),
                        items != r.counters.end() ? static_cast<double>(items->second) : 0.0});
     }
   }
