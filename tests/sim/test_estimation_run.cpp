@@ -201,3 +201,40 @@ TEST_CASE("inverse scaling features start anchored and become the world form onc
     }
   }
 }
+
+TEST_CASE("with trackers on the SLAM camera MonoSLAM maps only the static features and stays consistent",
+          "[monoslam][bot][statistical][scenario]") {
+  // scenarios/room_walkers.yaml cut to 10 s, 10 runs (run indices 0-9, seed 7). With the
+  // walkers' features mapped as if static the camera ANEES leaves its 95% band for good;
+  // with trackers on (truth labels decide which features are moving, the trackers ride on
+  // the SLAM estimate) the map holds no walker feature and the ANEES is inside its band for
+  // at least 80% of the frames (measured: 20 runs of 20 s, 0.94).
+  for (bool trackers : {false, true}) {
+    std::vector<std::string> o = {"duration=10"};
+    if (trackers) o.push_back("estimator.trackers={ego_motion: slam_camera}");
+    const sim::LoadResult lr = sim::loadScenarioFile(SLAMBOT_SOURCE_DIR "/scenarios/room_walkers.yaml", o);
+    for (const auto& e : lr.errors) FAIL(sim::formatDiagnostic(e));
+    sim::AneesAccumulator acc(6, 0.95);
+    int created = 0, mapped_moving = 0;
+    for (int run = 0; run < 10; ++run) {
+      sim::RunOptions ro;
+      ro.run = static_cast<std::uint64_t>(run);
+      const sim::RunResult r = sim::runEstimator(*lr.scenario, ro);
+      REQUIRE_FALSE(r.diverged);
+      for (const auto& m : r.frames) acc.add(m.frame, run, m.nees_pose), created += m.tracker_created;
+      for (int obj : r.final_landmark_object) mapped_moving += obj >= 0 ? 1 : 0;
+    }
+    const auto sum = acc.summary();
+    INFO("trackers " << trackers << ": pose ANEES " << sum.anees << ", frames inside " << sum.fraction_inside
+                     << ", trackers created " << created << ", walker features in the final maps " << mapped_moving);
+    if (trackers) {
+      CHECK(created > 0);
+      CHECK(mapped_moving == 0);
+      CHECK(sum.fraction_inside >= 0.8);
+    } else {
+      CHECK(created == 0);
+      CHECK(mapped_moving > 0);
+      CHECK(sum.fraction_inside < 0.2);
+    }
+  }
+}
