@@ -40,6 +40,7 @@ void TrackerBank::update(const Frame& moving) {
         ++rep.behind;
       } else if (r.accepted) {
         ++rep.updated;
+        rep.nis_sum += r.chi2;
         hit = true;
       } else if (r.ok) {
         ++rep.gated;

@@ -33,6 +33,7 @@ struct TrackerEstimate {
 struct TrackerBankReport {
   int trackers = 0;   ///< after the frame
   int created = 0, deleted = 0, updated = 0, gated = 0, behind = 0;
+  double nis_sum = 0.0;  ///< sum of the fused measurements' chi-square (2 dof each; `updated` of them)
 };
 
 class TrackerBank {
