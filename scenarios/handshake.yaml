@@ -51,4 +51,7 @@ estimator:
     init: truth_sampled
     # The walker is 4-5 m away (w about 0.22) and walks at 0.3 m/s; 2 sigma of w reaches 0.
     prior: {inverse_depth_mean: 0.22, inverse_depth_sigma: 0.11, sigma_velocity: 0.5}
-    sigma_acc: 0.02      # it walks at exactly constant velocity
+    # The target moves at exactly constant velocity: process noise above its (zero)
+    # acceleration makes the best-determined directions conservative (0.02 m/s^2 gave ANEES
+    # 3.1 of 6 in handshake); 1e-5 is "none" while keeping Q positive (docs/bot.md).
+    sigma_acc: 1.0e-5

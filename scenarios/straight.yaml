@@ -44,4 +44,7 @@ estimator:
     init: truth_sampled
     # The target starts about 10 m ahead (w about 0.1) and moves at 0.32 m/s.
     prior: {inverse_depth_mean: 0.1, inverse_depth_sigma: 0.05, sigma_velocity: 0.5}
-    sigma_acc: 0.02
+    # The target moves at exactly constant velocity: process noise above its (zero)
+    # acceleration makes the best-determined directions conservative (0.02 m/s^2 gave ANEES
+    # 3.1 of 6 in handshake); 1e-5 is "none" while keeping Q positive (docs/bot.md).
+    sigma_acc: 1.0e-5

@@ -212,6 +212,10 @@ nlohmann::json observeSummary(const Scenario& scenario, const ObserveResult& r) 
   const ObserveFrame* last = nullptr;
   const ObserveFrame* last_scored = nullptr;
   int settled = 0, inside = 0;
+  // "Final" tracker figures: the last frame where at least half of the most runs ever
+  // scored at once still have the feature's tracker (the track's end is often seen by few).
+  int most = 0;
+  for (const ObserveFrame& f : r.frames) most = std::max(most, f.runs_scored);
   for (const ObserveFrame& f : r.frames) {
     if (f.bearings == 0) continue;
     if (first < 0) first = f.frame;
@@ -223,7 +227,7 @@ nlohmann::json observeSummary(const Scenario& scenario, const ObserveResult& r) 
       ++frames_ranked;
     }
     if (f.runs_scored > 0) {
-      last_scored = &f;
+      if (2 * f.runs_scored >= most) last_scored = &f;
       if (f.frame - first >= kSettleFrames) {
         ++settled;
         inside += (f.anees >= f.anees_lower && f.anees <= f.anees_upper) ? 1 : 0;

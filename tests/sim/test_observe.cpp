@@ -119,3 +119,21 @@ TEST_CASE("observe refuses a scenario without trackers to run and an unknown fea
   o.feature = 3;  // a static point
   CHECK_THROWS_AS(sim::observeScenario(scenario("straight.yaml", {"duration=1"}), o), sim::ObserveError);
 }
+
+TEST_CASE("handshake, known camera: the tracker's ANEES is inside its band for 90% of the track after its first 10 frames",
+          "[observability][bot][statistical][scenario]") {
+  // 100 runs (run indices 0-99, seed 3), the truth-sampled prior, the watched feature's
+  // tracker scored in the world frame (6 dof: position and velocity) against the two-sided
+  // 95% band for the runs that have it at each frame. Measured: 0.996 of 554 frames.
+  sim::ObserveOptions o;
+  o.runs = 100;
+  o.jobs = 2;
+  const sim::Scenario s = scenario("handshake.yaml");
+  const sim::ObserveResult r = sim::observeScenario(s, o);
+  const nlohmann::json j = sim::observeSummary(s, r);
+  INFO(j.dump(2));
+  REQUIRE(j["tracker"].is_object());
+  CHECK(j["tracker"]["anees_settled"]["frames"].get<int>() > 500);
+  CHECK(j["tracker"]["anees_settled"]["fraction_inside"].get<double>() >= 0.9);
+  CHECK(j["tracker"]["runs_scored"].get<int>() >= 50);  // at the end of the track (frame 577), 56
+}
