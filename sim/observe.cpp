@@ -128,7 +128,7 @@ ObserveResult observeScenario(const Scenario& scenario, const ObserveOptions& o)
       ro.run = static_cast<std::uint64_t>(k);
       ro.watch_feature = r.feature;
       RunResult rr = runEstimator(scenario, ro);
-      rr.frames.clear();  // only the trace is needed
+      rr.frames.clear();  // only the trace (and the camera truth) is needed
       rr.estimate.clear();
       runs[static_cast<std::size_t>(k)] = std::move(rr);
       const int d = done.fetch_add(1) + 1;
@@ -157,6 +157,22 @@ ObserveResult observeScenario(const Scenario& scenario, const ObserveOptions& o)
       of.estimated = true;
       of.estimate = est.report();
     }
+  }
+  // Time to converge of each run's tracker.
+  for (const RunResult& rr : runs) {
+    int start = -1, at = -1;
+    for (const TrackerTrace& tr : rr.watched) {
+      if (!tr.tracked) continue;
+      if (start < 0) start = tr.frame;
+      if (!tr.finite) continue;
+      const slam::SE3& T = rr.truth[static_cast<std::size_t>(tr.frame)];
+      const double dist = (tr.truth.head<3>() - T.t).norm();
+      if (std::sqrt(std::max(tr.P.topLeftCorner<3, 3>().trace(), 0.0)) < kConvergedRatio * dist) {
+        at = tr.frame - start;
+        break;
+      }
+    }
+    r.converge_frames.push_back(at);
   }
   // Per frame over runs (in run order).
   std::map<int, ChiSquareBand> band_cache;
@@ -248,6 +264,17 @@ nlohmann::json observeSummary(const Scenario& scenario, const ObserveResult& r) 
                   {"null_angle_rad", num(last->truth.null_angle)},
                   {"pcrb_position_m", num(last->pcrb_position)},
                   {"pcrb_velocity_mps", num(last->pcrb_velocity)}};
+  }
+  {
+    std::vector<int> c;
+    for (int f : r.converge_frames)
+      if (f >= 0) c.push_back(f);
+    std::sort(c.begin(), c.end());
+    j["converge"] = {{"criterion", "sqrt(trace P_position) < 0.1 x distance to the camera"},
+                     {"runs", r.converge_frames.size()},
+                     {"runs_converged", c.size()},
+                     {"median_frames", c.empty() ? nlohmann::json(nullptr) : nlohmann::json(c[c.size() / 2])},
+                     {"p90_frames", c.empty() ? nlohmann::json(nullptr) : nlohmann::json(c[(c.size() * 9) / 10])}};
   }
   if (last_scored) {
     const double eff_p = last_scored->pcrb_position * last_scored->pcrb_position /

@@ -54,7 +54,14 @@ struct ObserveResult {
   int runs = 0;
   double rank_tolerance = 0.0;  ///< the rule used
   std::vector<ObserveFrame> frames;
+  /// Time to converge, per run (frames from the tracker's creation until its world position
+  /// sd, sqrt(trace P_p), first falls below kConvergedRatio of its true distance to the
+  /// camera; -1 if it never does), in run order.
+  std::vector<int> converge_frames;
 };
+
+/// The convergence criterion of ObserveResult::converge_frames (as for map features).
+constexpr double kConvergedRatio = 0.1;
 
 /// Thrown when the scenario has nothing to observe (no trackers configured, no moving
 /// feature, the asked feature is not a moving feature or never seen); the message says which.

@@ -87,6 +87,7 @@ TEST_CASE("straight: the tracker's range error does not converge without transla
   // fifth of it (measured: 0.61 without, 0.11 and 0.06 with), and more shake means a smaller
   // error and a smaller bound.
   std::vector<double> final_rmse, final_bound;
+  std::vector<int> converged_runs;  // position sd below a tenth of the distance within 15 s
   for (const char* mm : {"0", "2", "4"}) {
     INFO("translation jitter " << mm << " mm");
     const sim::ObserveResult r = observe(scenario("straight.yaml", {std::string("camera.jitter.translation_mm=") + mm}), 20);
@@ -95,6 +96,10 @@ TEST_CASE("straight: the tracker's range error does not converge without transla
     INFO("RMSE at frame 30 " << early.rmse_position << " m, at the end " << last.rmse_position << " m over "
                              << last.runs_scored << " runs; bound " << last.pcrb_position << " m");
     REQUIRE(last.runs_scored >= 15);
+    int converged = 0;
+    for (int c : r.converge_frames) converged += c >= 0 ? 1 : 0;
+    INFO("runs whose position sd fell below a tenth of the distance: " << converged);
+    converged_runs.push_back(converged);
     if (std::string(mm) == "0") {
       CHECK(last.rmse_position > 0.5 * early.rmse_position);
     } else {
@@ -109,6 +114,9 @@ TEST_CASE("straight: the tracker's range error does not converge without transla
   CHECK(final_rmse[1] > final_rmse[2]);
   CHECK(final_bound[0] > final_bound[1]);
   CHECK(final_bound[1] > final_bound[2]);
+  CHECK(converged_runs[0] == 0);  // measured: 0, 6 and 19 of 20
+  CHECK(converged_runs[1] > 0);
+  CHECK(converged_runs[2] > converged_runs[1]);
 }
 
 TEST_CASE("observe refuses a scenario without trackers to run and an unknown feature", "[observability][unit]") {

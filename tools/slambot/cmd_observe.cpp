@@ -48,6 +48,10 @@ void printSummary(const nlohmann::json& j) {
                 t["runs_scored"].get<int>(), t["frame"].get<int>(), num(t["rmse_position_m"]).c_str(),
                 num(t["rmse_velocity_mps"]).c_str(), num(t["efficiency_position"], "%.3f").c_str(),
                 num(t["efficiency_velocity"], "%.3f").c_str(), num(t["anees"], "%.2f").c_str());
+    const auto& cv = j["converge"];
+    std::printf("converge      %d of %zu runs, median %s frames, 90%% within %s (%s)\n", cv["runs_converged"].get<int>(),
+                cv["runs"].get<std::size_t>(), num(cv["median_frames"], "%.0f").c_str(),
+                num(cv["p90_frames"], "%.0f").c_str(), cv["criterion"].get<std::string>().c_str());
     std::printf("ANEES         inside its 95%% band in %s of the %d frames from the track's 10th on\n",
                 num(t["anees_settled"]["fraction_inside"], "%.3f").c_str(), t["anees_settled"]["frames"].get<int>());
   }
@@ -129,7 +133,7 @@ int runObserve(const ObserveArgs& a) {
     std::string csv =
         "value,feature,frames_visible,rank_min,rank_max,final_rank,final_index,final_null_angle,pcrb_position,"
         "pcrb_velocity,runs_scored,rmse_position,rmse_velocity,efficiency_position,efficiency_velocity,"
-        "anees_fraction_inside\n";
+        "anees_fraction_inside,converge_median_frames,runs_converged\n";
     auto f = [](const nlohmann::json& v) {
       if (v.is_null()) return std::string("nan");
       char b[40];
@@ -158,7 +162,8 @@ int runObserve(const ObserveArgs& a) {
              f(get(fin, "pcrb_position_m")) + "," + f(get(fin, "pcrb_velocity_mps")) + "," +
              f(get(tr, "runs_scored")) + "," + f(get(tr, "rmse_position_m")) + "," + f(get(tr, "rmse_velocity_mps")) +
              "," + f(get(tr, "efficiency_position")) + "," + f(get(tr, "efficiency_velocity")) + "," +
-             f(tr.is_object() ? tr["anees_settled"]["fraction_inside"] : nlohmann::json(nullptr)) + "\n";
+             f(tr.is_object() ? tr["anees_settled"]["fraction_inside"] : nlohmann::json(nullptr)) + "," +
+             f(j["converge"]["median_frames"]) + "," + f(j["converge"]["runs_converged"]) + "\n";
     }
     sim::writeFileAtomic(dir.file("sweep.csv"), csv);
     sim::writeFileAtomic(dir.file("sweep.json"),
