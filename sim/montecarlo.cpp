@@ -32,7 +32,6 @@ constexpr double kConfidence = 0.95;
 // run, where the trackers have just been started from one pixel and their prior.
 constexpr int kTrackerSettleFrames = 10;
 
-nlohmann::json nanToNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -209,12 +209,6 @@ const std::vector<std::string>& observeColumns() {
   return c;
 }
 
-namespace {
-
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-}  // namespace
-
 nlohmann::json observeSummary(const Scenario& scenario, const ObserveResult& r) {
   nlohmann::json j;
   j["scenario"] = scenario.name;
@@ -260,10 +254,10 @@ nlohmann::json observeSummary(const Scenario& scenario, const ObserveResult& r) 
   if (last) {
     j["final"] = {{"frame", last->frame},
                   {"rank", last->truth.rank},
-                  {"index", num(last->truth.index)},
-                  {"null_angle_rad", num(last->truth.null_angle)},
-                  {"pcrb_position_m", num(last->pcrb_position)},
-                  {"pcrb_velocity_mps", num(last->pcrb_velocity)}};
+                  {"index", nanToNull(last->truth.index)},
+                  {"null_angle_rad", nanToNull(last->truth.null_angle)},
+                  {"pcrb_position_m", nanToNull(last->pcrb_position)},
+                  {"pcrb_velocity_mps", nanToNull(last->pcrb_velocity)}};
   }
   {
     std::vector<int> c;
@@ -283,14 +277,14 @@ nlohmann::json observeSummary(const Scenario& scenario, const ObserveResult& r) 
                          (last_scored->rmse_velocity * last_scored->rmse_velocity);
     j["tracker"] = {{"frame", last_scored->frame},
                     {"runs_scored", last_scored->runs_scored},
-                    {"rmse_position_m", num(last_scored->rmse_position)},
-                    {"rmse_velocity_mps", num(last_scored->rmse_velocity)},
-                    {"efficiency_position", num(eff_p)},
-                    {"efficiency_velocity", num(eff_v)},
-                    {"anees", num(last_scored->anees)},
+                    {"rmse_position_m", nanToNull(last_scored->rmse_position)},
+                    {"rmse_velocity_mps", nanToNull(last_scored->rmse_velocity)},
+                    {"efficiency_position", nanToNull(eff_p)},
+                    {"efficiency_velocity", nanToNull(eff_v)},
+                    {"anees", nanToNull(last_scored->anees)},
                     {"anees_settled", {{"from_track_frame", kSettleFrames},
                                        {"frames", settled},
-                                       {"fraction_inside", settled ? num(double(inside) / settled) : nullptr}}}};
+                                       {"fraction_inside", settled ? nanToNull(double(inside) / settled) : nullptr}}}};
   } else {
     j["tracker"] = nullptr;
   }

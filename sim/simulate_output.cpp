@@ -1,6 +1,7 @@
 #include "sim/simulate_output.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -15,6 +16,8 @@
 namespace sim {
 
 std::string versionString() { return SLAMBOT_VERSION; }
+
+nlohmann::json nanToNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 
 nlohmann::json simulateToDirectory(const Scenario& scenario, const SimulateOptions& options) {

@@ -27,4 +27,8 @@ nlohmann::json simulateToDirectory(const Scenario& scenario, const SimulateOptio
 /// Version string compiled into the outputs ("0.1.0+<commit>").
 std::string versionString();
 
+/// v as a JSON number when finite, else null (JSON has no NaN): how every summary file
+/// writes a figure that may be missing.
+nlohmann::json nanToNull(double v);
+
 }  // namespace sim

@@ -8,6 +8,7 @@
 // rejects a covariance 10 % too wide in standard deviation, so it cannot pass vacuously.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 
 #include "slam/landmarks/landmark_model.hpp"
@@ -62,6 +63,45 @@ std::string kindName(LandmarkKind k) { return landmarkKindName(k); }
 Eigen::VectorXd directionPart(LandmarkKind k, const Eigen::VectorXd& x) {
   if (k == LandmarkKind::InverseDepth) return x.segment<2>(3);
   return x.head<3>();
+}
+
+// The linearised initial covariance P of the landmark initialised from uv at T, and kSamples
+// landmarks initialised from a camera, pixel and prior value drawn from their distributions
+// (camera components independent with sd sigma_cam, the pixel with sd sigma_px, the prior
+// variable with its sd), with the stream `seed`.
+struct SampledInit {
+  LandmarkInit init;
+  Eigen::MatrixXd P;
+  Eigen::MatrixXd samples;
+};
+SampledInit sampleInitialisations(LandmarkKind k, const Pinhole& cam, const CameraPoseQ& T, const Vec2& uv,
+                                  double sigma_px, const LandmarkPrior& prior, const Vec7& sigma_cam,
+                                  std::uint64_t seed) {
+  const LandmarkModel& model = landmarkModel(k);
+  SampledInit out;
+  out.init = model.initialize(cam, T, uv, sigma_px, prior);
+  const Eigen::MatrixXd P_cam = sigma_cam.cwiseAbs2().asDiagonal();
+  out.P = out.init.J_x_cam * P_cam * out.init.J_x_cam.transpose() +
+          out.init.J_x_noise * out.init.noise_cov * out.init.J_x_noise.transpose();
+  const double prior_mean = k == LandmarkKind::Xyz ? prior.depth_mean : prior.inverse_depth_mean;
+  const double prior_sigma = k == LandmarkKind::Xyz ? prior.depth_sigma : prior.inverse_depth_sigma;
+  Rng rng(seed);
+  out.samples.resize(model.size(), kSamples);
+  for (int i = 0; i < kSamples; ++i) {
+    CameraPoseQ Ti = T;
+    for (int j = 0; j < 3; ++j) Ti.r_wc(j) += sigma_cam(j) * rng.normal();
+    for (int j = 0; j < 4; ++j) Ti.q_wc(j) += sigma_cam(3 + j) * rng.normal();
+    const Vec2 uv_noisy(uv.x() + sigma_px * rng.normal(), uv.y() + sigma_px * rng.normal());
+    LandmarkPrior pi = prior;
+    const double value = prior_mean + prior_sigma * rng.normal();
+    if (k == LandmarkKind::Xyz) {
+      pi.depth_mean = value;
+    } else {
+      pi.inverse_depth_mean = value;
+    }
+    out.samples.col(i) = model.initialize(cam, Ti, uv_noisy, sigma_px, pi).x;
+  }
+  return out;
 }
 
 }  // namespace
@@ -122,34 +162,15 @@ TEST_CASE("full initial covariance (camera, pixel, prior) matches sampled initia
   prior.depth_sigma = 0.05;
   Eigen::Matrix<double, 7, 1> sigma_cam;
   sigma_cam << 0.02, 0.02, 0.02, 0.003, 0.003, 0.003, 0.003;
-  const Eigen::MatrixXd P_cam = sigma_cam.cwiseAbs2().asDiagonal();
   for (LandmarkKind k : {LandmarkKind::InverseScaling, LandmarkKind::InverseDepth, LandmarkKind::Xyz,
                          LandmarkKind::AnchoredInverseScaling}) {
     INFO(kindName(k));
     const LandmarkModel& model = landmarkModel(k);
-    const Vec2 uv(100.3, 400.7);
-    const LandmarkInit init = model.initialize(cam, T, uv, sigma_px, prior);
-    const Eigen::MatrixXd P = init.J_x_cam * P_cam * init.J_x_cam.transpose() +
-                              init.J_x_noise * init.noise_cov * init.J_x_noise.transpose();
-    const double prior_mean = k == LandmarkKind::Xyz ? prior.depth_mean : prior.inverse_depth_mean;
-    const double prior_sigma = k == LandmarkKind::Xyz ? prior.depth_sigma : prior.inverse_depth_sigma;
-
-    Rng rng(0x1A2D0100ull + static_cast<unsigned>(k));
-    Eigen::MatrixXd samples(model.size(), kSamples);
-    for (int i = 0; i < kSamples; ++i) {
-      CameraPoseQ Ti = T;
-      for (int j = 0; j < 3; ++j) Ti.r_wc(j) += sigma_cam(j) * rng.normal();
-      for (int j = 0; j < 4; ++j) Ti.q_wc(j) += sigma_cam(3 + j) * rng.normal();
-      const Vec2 uv_noisy(uv.x() + sigma_px * rng.normal(), uv.y() + sigma_px * rng.normal());
-      LandmarkPrior pi = prior;
-      const double value = prior_mean + prior_sigma * rng.normal();
-      if (k == LandmarkKind::Xyz) {
-        pi.depth_mean = value;
-      } else {
-        pi.inverse_depth_mean = value;
-      }
-      samples.col(i) = model.initialize(cam, Ti, uv_noisy, sigma_px, pi).x;
-    }
+    const SampledInit si = sampleInitialisations(k, cam, T, Vec2(100.3, 400.7), sigma_px, prior, sigma_cam,
+                                                 0x1A2D0100ull + static_cast<unsigned>(k));
+    const LandmarkInit& init = si.init;
+    const Eigen::MatrixXd& P = si.P;
+    const Eigen::MatrixXd& samples = si.samples;
     const Eigen::MatrixXd C_emp = empiricalCovariance(samples);
     CHECK(covarianceMatches(C_emp, P));
     CHECK_FALSE(covarianceMatches(C_emp, 1.21 * P));
@@ -177,25 +198,14 @@ TEST_CASE("with a wide prior the anchored initialisation stays exact where the w
   prior.inverse_depth_sigma = 0.5;
   Eigen::Matrix<double, 7, 1> sigma_cam;
   sigma_cam << 0.02, 0.02, 0.02, 0.003, 0.003, 0.003, 0.003;
-  const Eigen::MatrixXd P_cam = sigma_cam.cwiseAbs2().asDiagonal();
   for (LandmarkKind k : {LandmarkKind::AnchoredInverseScaling, LandmarkKind::InverseScaling}) {
     INFO(kindName(k));
     const LandmarkModel& model = landmarkModel(k);
-    const Vec2 uv(100.3, 400.7);
-    const LandmarkInit init = model.initialize(cam, T, uv, sigma_px, prior);
-    const Eigen::MatrixXd P = init.J_x_cam * P_cam * init.J_x_cam.transpose() +
-                              init.J_x_noise * init.noise_cov * init.J_x_noise.transpose();
-    Rng rng(0x1A2D0200ull + static_cast<unsigned>(k));
-    Eigen::MatrixXd samples(model.size(), kSamples);
-    for (int i = 0; i < kSamples; ++i) {
-      CameraPoseQ Ti = T;
-      for (int j = 0; j < 3; ++j) Ti.r_wc(j) += sigma_cam(j) * rng.normal();
-      for (int j = 0; j < 4; ++j) Ti.q_wc(j) += sigma_cam(3 + j) * rng.normal();
-      const Vec2 uv_noisy(uv.x() + sigma_px * rng.normal(), uv.y() + sigma_px * rng.normal());
-      LandmarkPrior pi = prior;
-      pi.inverse_depth_mean = prior.inverse_depth_mean + prior.inverse_depth_sigma * rng.normal();
-      samples.col(i) = model.initialize(cam, Ti, uv_noisy, sigma_px, pi).x;
-    }
+    const SampledInit si = sampleInitialisations(k, cam, T, Vec2(100.3, 400.7), sigma_px, prior, sigma_cam,
+                                                 0x1A2D0200ull + static_cast<unsigned>(k));
+    const Eigen::MatrixXd& P = si.P;
+    const Eigen::MatrixXd& samples = si.samples;
+    const LandmarkInit& init = si.init;
     const double dim = model.size();
     const double margin = 5.0 * std::sqrt(2.0 * dim / kSamples) + 0.02 * dim;
     const double nees = meanNees(samples, init.x, P);
