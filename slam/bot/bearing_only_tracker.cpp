@@ -8,19 +8,10 @@
 #include <cmath>
 
 #include "slam/ekf/ekf_update.hpp"
+#include "slam/landmarks/camera_ray.hpp"
+#include "slam/landmarks/inverse_scaling.hpp"
 
 namespace slam {
-
-namespace {
-
-// Below this |w| / |X'| the homogeneous point is treated as a direction (no finite world
-// point); the same ratio the inverse scaling landmarks use.
-constexpr double kFiniteRatio = 1e-10;
-
-// sign(w) with sign(0) = +1: the orientation of the homogeneous scale.
-double scaleSign(double w) { return w < 0.0 ? -1.0 : 1.0; }
-
-}  // namespace
 
 EgoMotion egoMotionBetween(const SE3& T_wc_a, const SE3& T_wc_b, double dt) {
   assert(dt > 0.0);
@@ -80,7 +71,7 @@ bool botMeasure(const Pinhole& cam, const Vec7& x, Eigen::Vector2d* uv, Eigen::M
   const Vec3 X = x.segment<3>(I::X);
   // p_c = X' / w lies in front when its z has the sign of w times Z'; the pixel does not
   // depend on the scale, so it is defined at w = 0 (a direction) and for w < 0.
-  if (!(scaleSign(x(I::w)) * X.z() > 0.0)) return false;
+  if (!(landmark_detail::scaleSign(x(I::w)) * X.z() > 0.0)) return false;
   Eigen::Matrix<double, 2, 3> J_uv_X;
   const Eigen::Vector2d pix = project(cam, X, J_uv_x ? &J_uv_X : nullptr);
   if (uv) *uv = pix;
@@ -97,7 +88,7 @@ bool botToWorld(const Vec7& x, const SE3& T_wc, Vec6* y, Eigen::Matrix<double, 6
   const Vec3 X = x.segment<3>(I::X);
   const double w = x(I::w);
   const Vec3 u = x.segment<3>(I::u);
-  if (!x.allFinite() || !(std::abs(w) > kFiniteRatio * X.norm())) return false;
+  if (!x.allFinite() || !(std::abs(w) > kInverseScalingFiniteRatio * X.norm())) return false;
   const double iw = 1.0 / w;
   const Vec3 p_c = X * iw;
   const Vec3 v_c = u * iw;

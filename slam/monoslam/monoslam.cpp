@@ -132,8 +132,7 @@ void MonoSlam::update(const Frame& frame) {
   normaliseQuaternion();
   if (!checkHealthy(frame.index)) return;
 
-  switchLinearInverseDepth();
-  releaseAnchors();
+  switchLinearFeatures();
 
   // Delete features that keep failing to match (Davison 2007: fewer than half of the
   // predicted matches after a trial period). Known-target points stay.
@@ -160,35 +159,30 @@ void MonoSlam::update(const Frame& frame) {
   checkHealthy(frame.index);
 }
 
-void MonoSlam::switchLinearInverseDepth() {
-  if (options_.landmark != LandmarkKind::InverseDepth) return;
+void MonoSlam::switchLinearFeatures() {
+  // Civera's linearity index decides both conversions: inverse depth -> XYZ, anchored
+  // inverse scaling -> the world form (docs/landmarks.md, sections 3.4 and 5.3).
   const Eigen::Vector3d r_wc = state_.segment(camera_block_).segment<3>(CameraStateIndex::r);
   for (auto& [id, f] : features_) {
-    if (f.kind != LandmarkKind::InverseDepth) continue;
+    if (f.kind != LandmarkKind::InverseDepth && f.kind != LandmarkKind::AnchoredInverseScaling) continue;
     const StateBlock& b = state_.block(f.block);
-    const double sigma_rho = std::sqrt(std::max(state_.P()(b.offset + 5, b.offset + 5), 0.0));
-    if (inverseDepthLinearityIndex(state_.segment(f.block), sigma_rho, r_wc) >= options_.linearity_threshold)
-      continue;
-    Eigen::Matrix<double, 3, 6> J;
-    const Eigen::Vector3d p = inverseDepthToXyz(state_.segment(f.block), &J);
-    state_.transformBlock(f.block, p, J, kindTag(LandmarkKind::Xyz));
-    f.kind = LandmarkKind::Xyz;
-    ++report_.switched;
-  }
-}
-
-void MonoSlam::releaseAnchors() {
-  const Eigen::Vector3d r_wc = state_.segment(camera_block_).segment<3>(CameraStateIndex::r);
-  for (auto& [id, f] : features_) {
-    if (f.kind != LandmarkKind::AnchoredInverseScaling) continue;
-    const StateBlock& b = state_.block(f.block);
-    const double sigma_w = std::sqrt(std::max(state_.P()(b.offset + 6, b.offset + 6), 0.0));
-    if (!(anchoredLinearityIndex(state_.segment(f.block), sigma_w, r_wc) < options_.linearity_threshold))
-      continue;
-    Eigen::Matrix<double, 4, 7> J;
-    const Eigen::Vector4d x = anchoredToInverseScaling(state_.segment(f.block), &J);
-    state_.transformBlock(f.block, x, J, kindTag(LandmarkKind::InverseScaling));
-    f.kind = LandmarkKind::InverseScaling;
+    const bool id_point = f.kind == LandmarkKind::InverseDepth;
+    const int scale = id_point ? 5 : 6;  // rho or w
+    const double sigma = std::sqrt(std::max(state_.P()(b.offset + scale, b.offset + scale), 0.0));
+    const auto x = state_.segment(f.block);
+    const double index = id_point ? inverseDepthLinearityIndex(x, sigma, r_wc) : anchoredLinearityIndex(x, sigma, r_wc);
+    if (!(index < options_.linearity_threshold)) continue;
+    if (id_point) {
+      Eigen::Matrix<double, 3, 6> J;
+      const Eigen::Vector3d p = inverseDepthToXyz(x, &J);
+      state_.transformBlock(f.block, p, J, kindTag(LandmarkKind::Xyz));
+      f.kind = LandmarkKind::Xyz;
+    } else {
+      Eigen::Matrix<double, 4, 7> J;
+      const Eigen::Vector4d y = anchoredToInverseScaling(x, &J);
+      state_.transformBlock(f.block, y, J, kindTag(LandmarkKind::InverseScaling));
+      f.kind = LandmarkKind::InverseScaling;
+    }
     ++report_.switched;
   }
 }

@@ -129,8 +129,7 @@ class MonoSlam {
   };
   CameraPoseQ cameraPoseQ() const;
   void normaliseQuaternion();
-  void switchLinearInverseDepth();
-  void releaseAnchors();
+  void switchLinearFeatures();
   void initialiseFeatures(const Frame& frame, const std::vector<Eigen::Vector2d>& occupied);
   bool checkHealthy(int frame);
 
