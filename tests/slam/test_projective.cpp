@@ -106,7 +106,7 @@ TEST_CASE("line meets plane at the point found by solving p + t d directly", "[p
   CHECK(Xinf.head<3>().normalized().cross((q - p).normalized()).norm() == Approx(0.0).margin(1e-14));
 }
 
-TEST_CASE("line of two planes lies in both, with direction n1 x n2", "[projective][unit]") {
+TEST_CASE("line of two planes lies in both and has direction n1 x n2", "[projective][unit]") {
   const Vec4 A = planeThrough(Vec3(0.3, -0.5, 0.8).normalized(), Vec3(1.0, 2.0, -1.0));
   const Vec4 B = planeThrough(Vec3(-1.0, 0.2, 0.4).normalized(), Vec3(0.0, -1.0, 3.0));
   const Vec6 L = meetPlanes(A, B);
@@ -140,7 +140,7 @@ TEST_CASE("plane through a line and a point contains both", "[projective][unit]"
   CHECK_MATRIX_NEAR(joinLinePoint(L, hom(p + 0.3 * (q - p))), Vec4::Zero(), 1e-13);
 }
 
-TEST_CASE("Gamma matrices: duality, antisymmetry, incidence identities", "[projective][unit]") {
+TEST_CASE("Gamma matrices: duality and antisymmetry and incidence identities", "[projective][unit]") {
   const Mat6 D = plueckerDuality();
   for (const Vec6& L : testLines()) {
     INFO("L = " << L.transpose());

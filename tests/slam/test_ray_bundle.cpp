@@ -120,13 +120,13 @@ TEST_CASE("ray bundle reports why it fails", "[projective][unit]") {
   CHECK(r.dof == 1);
 }
 
-TEST_CASE("ray bundle T is chi-square(3) for 3 rays, pixel noise only", "[projective][statistical]") {
+TEST_CASE("ray bundle T is chi-square(3) for 3 rays and pixel noise only", "[projective][statistical]") {
   runChiSquare(3, Mat6::Zero(), 31);
 }
 TEST_CASE("ray bundle T is chi-square(3) for 3 rays with pose covariance", "[projective][statistical]") {
   runChiSquare(3, slam_test::poseCov(0.01, 0.002), 32);
 }
-TEST_CASE("ray bundle T is chi-square(9) for 6 rays, pixel noise only", "[projective][statistical]") {
+TEST_CASE("ray bundle T is chi-square(9) for 6 rays and pixel noise only", "[projective][statistical]") {
   runChiSquare(6, Mat6::Zero(), 61);
 }
 TEST_CASE("ray bundle T is chi-square(9) for 6 rays with pose covariance", "[projective][statistical]") {
