@@ -40,7 +40,8 @@ add_custom_target(slambot_version ALL
 file(GLOB_RECURSE SLAM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/slam/*.cpp)
 add_library(slam STATIC ${SLAM_SOURCES})
 target_include_directories(slam PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(slam PUBLIC Eigen3::Eigen)
+# Boost.Math (header-only) for chi-square quantiles; otherwise Eigen only.
+target_link_libraries(slam PUBLIC Eigen3::Eigen PRIVATE Boost::headers)
 
 file(GLOB_RECURSE RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/render/*.cpp)
 add_library(render STATIC ${RENDER_SOURCES})

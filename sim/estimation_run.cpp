@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <memory>
 
 #include "sim/eval/alignment.hpp"
@@ -115,14 +116,59 @@ void splitByLabel(const SimFrame& f, slam::Frame* statics, slam::Frame* moving) 
     (f.truth.measurements[i].moving ? moving : statics)->features.push_back(f.measurements.features[i]);
 }
 
-// Relative motion uncertainty from the SLAM estimate: over dt the camera moves by about
-// v dt and turns by omega dt, so T = -R_c1w v dt and R = Exp(-omega dt) to first order, and
-// [dT ; dtheta] = [-R_c1w dt dv ; -dt domega] (docs/bot.md, "Ego-motion from SLAM").
-slam::Mat6 egoMotionCovariance(const slam::CameraEstimate& now, double dt) {
-  slam::Mat6 J = slam::Mat6::Zero();
-  J.topLeftCorner<3, 3>() = -dt * now.T_wc.R.transpose();
-  J.bottomRightCorner<3, 3>() = -dt * Eigen::Matrix3d::Identity();
-  return J * now.P_rates * J.transpose();
+// True speed of feature id now, and its object (-1 for a static point).
+double featureSpeed(const World& world, int id, int* object) {
+  slam::Vec6 y;
+  *object = -1;
+  if (!featureTruth(world, id, &y)) return 0.0;
+  const std::size_t n = world.staticPoints().size();
+  if (id >= static_cast<int>(n)) *object = world.objectFeatures()[static_cast<std::size_t>(id) - n].object;
+  return y.tail<3>().norm();
+}
+
+// The trackers' world estimates against the truth: NEES (6 dof), errors, the watched trace.
+void scoreTrackers(const slam::TrackerBank& bank, const slam::SE3& pose, const slam::Mat6* P_pose, const World& world,
+                   int watch_feature, TrackerTrace* trace, FrameMetrics* m) {
+  const slam::TrackerBankReport& rep = bank.report();
+  m->trackers = rep.trackers;
+  m->tracker_created = rep.created;
+  m->tracker_deleted = rep.deleted;
+  m->tracker_updated = rep.updated;
+  m->tracker_gated = rep.gated;
+  double sp = 0.0, sv = 0.0;
+  for (const slam::TrackerEstimate& e : bank.estimates(pose, P_pose)) {
+    slam::Vec6 y;
+    const bool watched = e.id == watch_feature;
+    if (watched) trace->tracked = true, trace->x = e.x, trace->finite = e.finite, trace->y = e.y, trace->P = e.P;
+    if (!e.finite || !featureTruth(world, e.id, &y)) continue;
+    const slam::Vec6 err = y - e.y;
+    bool ok = false;
+    const double v = nees(err, e.P, &ok);
+    if (watched) trace->truth = y, trace->nees = ok ? v : NAN;
+    if (!ok) continue;
+    m->tracker_nees_sum += v;
+    ++m->trackers_scored;
+    sp += err.head<3>().squaredNorm();
+    sv += err.tail<3>().squaredNorm();
+  }
+  if (m->trackers_scored > 0) {
+    m->tracker_error_position_rms = std::sqrt(sp / m->trackers_scored);
+    m->tracker_error_velocity_rms = std::sqrt(sv / m->trackers_scored);
+  }
+}
+
+// Prior means of new trackers drawn around the truth (w along the optical axis, v in the
+// camera frame), so that the truth is a sample of the tracker's prior (`truth_sampled`).
+slam::TrackerBank::PriorMeans truthSampledPriors(const Simulation& sim, slam::Rng& rng, const slam::BotOptions& b) {
+  return [&sim, &rng, b](int id, const slam::SE3& T_wc, double* w, Eigen::Vector3d* v) {
+    slam::Vec6 y;
+    if (!featureTruth(sim.world(), id, &y)) return false;
+    const Eigen::Vector3d p_c = T_wc.R.transpose() * (y.head<3>() - T_wc.t);
+    if (!(p_c.z() > 0.0)) return false;
+    *w = 1.0 / p_c.z() + b.inverse_depth_sigma * rng.normal();
+    *v = T_wc.R.transpose() * y.tail<3>() + b.sigma_velocity * normal3(rng);
+    return true;
+  };
 }
 
 }  // namespace
@@ -131,11 +177,14 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
   RunResult r;
   r.run = options.run;
   const EstimatorConfig& est = scenario.estimator;
-  const bool slam_on = est.type == EstimatorConfig::Type::MonoSlam;
+  using Type = EstimatorConfig::Type;
+  const bool slam_on = est.type != Type::Bot;
   const bool trackers_on = est.trackers.enabled;
+  const bool classify = est.type == Type::MonoSlamBot;
   const bool known_camera = est.trackers.ego_motion == TrackerConfig::EgoMotion::KnownCamera;
   r.camera_estimated = slam_on;
   r.gauge_fixed = slam_on && !scenario.world.target.points.empty();
+  r.classified = classify;
   Simulation sim(scenario, options.run);
   slam::Rng init_rng(scenario.seed, options.run, "filter_init");
   slam::Rng tracker_rng(scenario.seed, options.run, "tracker_init");
@@ -143,38 +192,42 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
   r.frames.reserve(static_cast<std::size_t>(total));
 
   const SimFrame& first = sim.step();
-  std::unique_ptr<slam::MonoSlam> filter;
+  // SLAM runs as MonoSLAMBOT: with the classifier (`monoslambot`), with the truth labels
+  // (`oracle`, `monoslam` with trackers) or with every feature static (plain `monoslam`).
+  std::unique_ptr<slam::MonoSlamBot> filter;
   if (slam_on) {
-    filter = std::make_unique<slam::MonoSlam>(scenario.camera.intrinsics, est.monoslam,
-                                              initialCamera(est, first.camera, init_rng));
+    slam::MonoSlamBotOptions mo;
+    mo.slam = est.monoslam;
+    mo.classifier = est.classifier.options;
+    mo.trackers = est.trackers.bank;
+    mo.retest_inconsistent = est.classifier.retest;
+    filter = std::make_unique<slam::MonoSlamBot>(scenario.camera.intrinsics, mo, initialCamera(est, first.camera, init_rng));
     const double ts = scenario.world.target.sigma;
     for (int i = 0; i < sim.world().targetCount(); ++i) {
       const Eigen::Vector3d p = sim.world().staticPoints()[static_cast<std::size_t>(i)].p_w + ts * normal3(init_rng);
       filter->addKnownLandmark(i, p, Eigen::Matrix3d::Identity() * ts * ts);
     }
-  }
-  std::unique_ptr<slam::TrackerBank> bank;
-  if (trackers_on) {
-    bank = std::make_unique<slam::TrackerBank>(scenario.camera.intrinsics, est.trackers.bank);
-    if (est.trackers.init == TrackerConfig::Init::TruthSampled) {
-      // The prior's means drawn around the truth (w along the optical axis, v in the camera
-      // frame), so that the truth is a sample of the tracker's prior.
-      const slam::BotOptions& b = est.trackers.bank.bot;
-      bank->setPriorMeans([&sim, &tracker_rng, b](int id, const slam::SE3& T_wc, double* w, Eigen::Vector3d* v) {
-        slam::Vec6 y;
-        if (!featureTruth(sim.world(), id, &y)) return false;
-        const Eigen::Vector3d p_c = T_wc.R.transpose() * (y.head<3>() - T_wc.t);
-        if (!(p_c.z() > 0.0)) return false;
-        *w = 1.0 / p_c.z() + b.inverse_depth_sigma * tracker_rng.normal();
-        *v = T_wc.R.transpose() * y.tail<3>() + b.sigma_velocity * normal3(tracker_rng);
-        return true;
+    if (!classify) {
+      const World& world = sim.world();
+      filter->setOracle([&world, trackers_on](int id) {
+        int object = -1;
+        return trackers_on && featureSpeed(world, id, &object) > kMovingSpeed;
       });
     }
+    if (trackers_on && est.trackers.init == TrackerConfig::Init::TruthSampled)
+      filter->trackers().setPriorMeans(truthSampledPriors(sim, tracker_rng, est.trackers.bank.bot));
+  }
+  std::unique_ptr<slam::TrackerBank> bank;  // estimator type `bot`: trackers on the known camera
+  if (!slam_on) {
+    bank = std::make_unique<slam::TrackerBank>(scenario.camera.intrinsics, est.trackers.bank);
+    if (est.trackers.init == TrackerConfig::Init::TruthSampled)
+      bank->setPriorMeans(truthSampledPriors(sim, tracker_rng, est.trackers.bank.bot));
   }
 
+  // Truth of each classification at its decision: (id, attempt) -> feature.
+  std::map<std::pair<int, int>, ClassifiedFeature> decided;
   slam::Frame statics, moving;
   slam::SE3 last_pose;
-  slam::CameraEstimate last_estimate;
   double last_t = first.t;
   using Clock = std::chrono::steady_clock;
   auto process = [&](const SimFrame& f) {
@@ -182,74 +235,57 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
     m.frame = f.index;
     m.t = f.t;
     r.truth.push_back(f.camera.T_wc);
-    if (trackers_on) splitByLabel(f, &statics, &moving);
-    const slam::Frame& slam_input = trackers_on ? statics : f.measurements;
-    bool camera_ok = !slam_on;
+    TrackerTrace trace;
+    trace.frame = f.index;
+    trace.t = f.t;
     if (slam_on && !filter->diverged()) {
       const auto t0 = Clock::now();
-      filter->predict(f.t);
-      filter->update(slam_input);
+      filter->process(f.measurements, known_camera ? &f.camera.T_wc : nullptr);
       r.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
       if (filter->diverged()) {
         r.diverged = true;
         r.diverged_frame = f.index;
-        r.divergence = filter->divergence();
+        r.divergence = filter->slam().divergence();
       } else {
-        scoreFrame(*filter, sim, f, &m);
-        r.estimate.push_back(filter->camera());
-        camera_ok = true;
+        scoreFrame(filter->slam(), sim, f, &m);
+        r.estimate.push_back(filter->slam().camera());
+        if (trackers_on) {
+          const slam::Mat6 P = filter->trackerPoseCovariance();
+          scoreTrackers(filter->trackers(), filter->trackerPose(), known_camera ? nullptr : &P, sim.world(),
+                        options.watch_feature, &trace, &m);
+          trace.ego = filter->lastEgoMotion();
+        }
+        const slam::MonoSlamBotReport& br = filter->report();
+        m.candidates = br.candidates;
+        m.decided_static = br.decided_static;
+        m.decided_moving = br.decided_moving;
+        m.given_up = br.given_up;
+        m.retested = br.retested + br.to_trackers;
+        if (classify) {
+          for (const slam::FeatureMeasurement& fm : f.measurements.features) {
+            const slam::ClassificationRecord* rec = filter->classifier().record(fm.id);
+            if (!rec || rec->decision_frame != f.index) continue;
+            ClassifiedFeature cf;
+            cf.rec = *rec;
+            cf.truth_speed = featureSpeed(sim.world(), fm.id, &cf.object);
+            cf.truth_moving = cf.truth_speed > kMovingSpeed;
+            decided[{rec->id, rec->attempt}] = cf;
+          }
+        }
       }
     }
-    TrackerTrace trace;
-    trace.frame = f.index;
-    trace.t = f.t;
-    if (trackers_on && camera_ok) {
-      // The camera the trackers ride on, and the ego-motion from the previous frame.
-      slam::SE3 pose = f.camera.T_wc;
-      const slam::Mat6* P_pose = nullptr;
-      slam::CameraEstimate c;
-      if (!known_camera) {
-        c = filter->camera();
-        pose = c.T_wc;
-        P_pose = &c.P_pose;
-      }
+    if (!slam_on) {
+      splitByLabel(f, &statics, &moving);
       const auto t0 = Clock::now();
       if (f.index > 0) {
-        slam::EgoMotion ego = slam::egoMotionBetween(last_pose, pose, f.t - last_t);
-        if (!known_camera) ego.cov = egoMotionCovariance(last_estimate, f.t - last_t);
+        const slam::EgoMotion ego = slam::egoMotionBetween(last_pose, f.camera.T_wc, f.t - last_t);
         bank->predict(ego);
         trace.ego = ego;
       }
-      bank->update(moving, pose);
+      bank->update(moving, f.camera.T_wc);
       r.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-      const slam::TrackerBankReport& rep = bank->report();
-      m.trackers = rep.trackers;
-      m.tracker_created = rep.created;
-      m.tracker_deleted = rep.deleted;
-      m.tracker_updated = rep.updated;
-      m.tracker_gated = rep.gated;
-      double sp = 0.0, sv = 0.0;
-      for (const slam::TrackerEstimate& e : bank->estimates(pose, P_pose)) {
-        slam::Vec6 y;
-        const bool watched = e.id == options.watch_feature;
-        if (watched) trace.tracked = true, trace.x = e.x, trace.finite = e.finite, trace.y = e.y, trace.P = e.P;
-        if (!e.finite || !featureTruth(sim.world(), e.id, &y)) continue;
-        const slam::Vec6 err = y - e.y;
-        bool ok = false;
-        const double v = nees(err, e.P, &ok);
-        if (watched) trace.truth = y, trace.nees = ok ? v : NAN;
-        if (!ok) continue;
-        m.tracker_nees_sum += v;
-        ++m.trackers_scored;
-        sp += err.head<3>().squaredNorm();
-        sv += err.tail<3>().squaredNorm();
-      }
-      if (m.trackers_scored > 0) {
-        m.tracker_error_position_rms = std::sqrt(sp / m.trackers_scored);
-        m.tracker_error_velocity_rms = std::sqrt(sv / m.trackers_scored);
-      }
-      last_pose = pose;
-      if (!known_camera) last_estimate = c;
+      scoreTrackers(*bank, f.camera.T_wc, nullptr, sim.world(), options.watch_feature, &trace, &m);
+      last_pose = f.camera.T_wc;
       last_t = f.t;
     }
     if (options.watch_feature >= 0) {
@@ -264,9 +300,25 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
   process(first);
   while (!sim.done()) process(sim.step());
 
+  if (classify) {
+    // Every record: decided ones with their truth at the decision, pending ones with the
+    // truth at the end of the run.
+    for (const slam::ClassificationRecord& rec : filter->classifier().records()) {
+      const auto it = decided.find({rec.id, rec.attempt});
+      ClassifiedFeature cf;
+      if (it != decided.end()) {
+        cf = it->second;
+      } else {
+        cf.truth_speed = featureSpeed(sim.world(), rec.id, &cf.object);
+        cf.truth_moving = cf.truth_speed > kMovingSpeed;
+      }
+      cf.rec = rec;
+      r.classification.push_back(cf);
+    }
+  }
   if (slam_on && !filter->diverged()) {
     const auto& statics_w = sim.world().staticPoints();
-    for (const slam::LandmarkEstimate& l : filter->landmarks()) {
+    for (const slam::LandmarkEstimate& l : filter->slam().landmarks()) {
       r.final_landmarks.push_back(l);
       if (l.id < static_cast<int>(statics_w.size())) {
         r.final_landmark_truth.push_back(statics_w[static_cast<std::size_t>(l.id)].p_w);
@@ -277,6 +329,8 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
         r.final_landmark_truth.push_back(sim.world().featurePosition(of));
         r.final_landmark_object.push_back(of.object);
       }
+      int object = -1;
+      r.final_landmark_speed.push_back(featureSpeed(sim.world(), l.id, &object));
     }
   }
   return r;
@@ -300,7 +354,7 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
   j["seed"] = scenario.seed;
   j["run"] = r.run;
   j["version"] = versionString();
-  j["estimator"] = scenario.estimator.type == EstimatorConfig::Type::Bot ? "bot" : "monoslam";
+  j["estimator"] = estimatorTypeName(scenario.estimator.type);
   if (scenario.estimator.trackers.enabled)
     j["trackers"] = {{"ego_motion", scenario.estimator.trackers.ego_motion == TrackerConfig::EgoMotion::KnownCamera
                                         ? "known_camera" : "slam_camera"},
@@ -375,6 +429,15 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
     moving += r.final_landmark_object[i] >= 0 ? 1 : 0;
   }
   j["final_map"] = {{"landmarks", mapped}, {"converged", converged}, {"on_moving_objects", moving}};
+  if (r.classified) {
+    const slam::ClassifierOptions& co = scenario.estimator.classifier.options;
+    j["classification"] = {
+        {"method", co.method == slam::ClassifierOptions::Method::Epipolar ? "epipolar" : "ray_bundle"},
+        {"alpha", co.alpha},
+        {"first", classificationJson(countClassifications(r.classification, ClassificationView::First), co.alpha)},
+        {"final", classificationJson(countClassifications(r.classification, ClassificationView::Final), co.alpha)},
+        {"all", classificationJson(countClassifications(r.classification, ClassificationView::All), co.alpha)}};
+  }
   return j;
 }
 
@@ -384,7 +447,8 @@ const std::vector<std::string>& metricsColumns() {
       "error_orientation", "sd_position", "sd_orientation", "predicted_visible", "measured", "matched", "gated",
       "landmarks", "added", "deleted", "switched", "landmarks_scored", "landmark_nees_sum", "landmark_error_rms",
       "trackers", "tracker_created", "tracker_deleted", "tracker_updated", "tracker_gated", "trackers_scored",
-      "tracker_nees_sum", "tracker_error_position_rms", "tracker_error_velocity_rms"};
+      "tracker_nees_sum", "tracker_error_position_rms", "tracker_error_velocity_rms", "candidates",
+      "decided_static", "decided_moving", "given_up", "retested"};
   return c;
 }
 
@@ -420,13 +484,14 @@ void writeRunDirectory(const Scenario& scenario, const RunResult& r, const std::
     f.printf("\n");
     for (const FrameMetrics& m : r.frames)
       f.printf("%d,%.9f,%.17g,%.17g,%.17g,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%d,%d,%d,%d,%d,%d,%d,%d,%d,%.17g,%.17g,"
-               "%d,%d,%d,%d,%d,%d,%.17g,%.17g,%.17g\n",
+               "%d,%d,%d,%d,%d,%d,%.17g,%.17g,%.17g,%d,%d,%d,%d,%d\n",
                m.frame, m.t, m.nees_pose, m.nees_position, m.nees_orientation, m.nis, m.nis_dof,
                m.error_position, m.error_orientation, m.sd_position, m.sd_orientation, m.predicted_visible,
                m.measured, m.matched, m.gated, m.landmarks, m.added, m.deleted, m.switched, m.landmarks_scored,
                m.landmark_nees_sum, m.landmark_error_rms, m.trackers, m.tracker_created, m.tracker_deleted,
                m.tracker_updated, m.tracker_gated, m.trackers_scored, m.tracker_nees_sum,
-               m.tracker_error_position_rms, m.tracker_error_velocity_rms);
+               m.tracker_error_position_rms, m.tracker_error_velocity_rms, m.candidates, m.decided_static,
+               m.decided_moving, m.given_up, m.retested);
     f.close();
   }
   {
@@ -443,6 +508,14 @@ void writeRunDirectory(const Scenario& scenario, const RunResult& r, const std::
                    l.P_p(0, 1), l.P_p(0, 2), l.P_p(1, 1), l.P_p(1, 2), l.P_p(2, 2), t.x(), t.y(), t.z(),
                    l.first_frame);
     }
+    f.close();
+  }
+  if (r.classified) {
+    TextFile f(out.file("classification.csv"));
+    const auto& cols = classificationColumns();
+    for (std::size_t i = 0; i < cols.size(); ++i) f.printf("%s%s", i ? "," : "", cols[i].c_str());
+    f.printf("\n");
+    for (const ClassifiedFeature& c : r.classification) f.printf("%s\n", classificationRow(c).c_str());
     f.close();
   }
   writeFileAtomic(out.file("summary.json"), runSummary(scenario, r).dump(2) + "\n");

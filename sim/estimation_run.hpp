@@ -12,10 +12,12 @@
 #include <vector>
 
 #include "sim/scenario.hpp"
+#include "sim/scoring/classification.hpp"
 #include "sim/world.hpp"
 #include "slam/bot/tracker_bank.hpp"
 #include "slam/geometry/se3.hpp"
 #include "slam/monoslam/monoslam.hpp"
+#include "slam/monoslambot/monoslambot.hpp"
 
 namespace sim {
 
@@ -42,6 +44,10 @@ struct FrameMetrics {
   double tracker_nees_sum = 0.0;   ///< sum of their NEES (6 dof each: world position and velocity)
   double tracker_error_position_rms = NAN;  ///< RMS over the scored trackers of |p_true - p_est| [m]
   double tracker_error_velocity_rms = NAN;  ///< RMS of |v_true - v_est| [m/s]
+  // Classification (monoslambot; zero otherwise).
+  int candidates = 0;              ///< features being classified after the frame
+  int decided_static = 0, decided_moving = 0, given_up = 0;  ///< classifications ended in the frame
+  int retested = 0;                ///< map features taken out of the map (re-test; oracle: now moving)
 };
 
 /// One frame of one watched tracker (RunOptions::watch_feature), for the observability tools.
@@ -72,7 +78,10 @@ struct RunResult {
   std::vector<slam::LandmarkEstimate> final_landmarks;  ///< the map at the end
   std::vector<Eigen::Vector3d> final_landmark_truth;    ///< true position of each (moving: at the end)
   std::vector<int> final_landmark_object;               ///< -1 static, else object index
+  std::vector<double> final_landmark_speed;             ///< true speed of each at the end [m/s]
   std::vector<TrackerTrace> watched;  ///< per frame, when RunOptions::watch_feature >= 0
+  bool classified = false;       ///< estimator type `monoslambot`: `classification` is filled
+  std::vector<ClassifiedFeature> classification;  ///< every classification record, with its truth
   double seconds = 0.0;          ///< filter time (predict + update) of the whole run [s]; not deterministic
 };
 

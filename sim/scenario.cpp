@@ -11,4 +11,14 @@ int Scenario::frameCount() const {
   return static_cast<int>(std::floor(duration * camera.frame_rate + 1e-9)) + 1;
 }
 
+const char* estimatorTypeName(EstimatorConfig::Type t) {
+  switch (t) {
+    case EstimatorConfig::Type::Bot: return "bot";
+    case EstimatorConfig::Type::MonoSlamBot: return "monoslambot";
+    case EstimatorConfig::Type::Oracle: return "oracle";
+    case EstimatorConfig::Type::MonoSlam: break;
+  }
+  return "monoslam";
+}
+
 }  // namespace sim

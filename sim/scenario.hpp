@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "slam/bot/tracker_bank.hpp"
+#include "slam/classify/feature_classifier.hpp"
 #include "slam/geometry/pinhole.hpp"
 #include "slam/monoslam/monoslam.hpp"
 
@@ -106,6 +107,9 @@ struct BehaviourConfig {
   double speed = 1.0;                 ///< waypoints, random_walk: walking speed [m/s]
   bool loop = true;                   ///< waypoints: start again after the last point
   double heading_noise = 0.5;         ///< random_walk: heading diffusion [rad/sqrt(s)]
+  /// constant_velocity, waypoints, random_walk: the object stands still until this time [s]
+  /// (0: moves from the start); a static object that starts to move.
+  double start_after = 0.0;
 };
 
 struct ObjectConfig {
@@ -169,7 +173,8 @@ struct SensorConfig {
 };
 
 /// Bearing-only trackers of the moving features (docs/bot.md). Which features are moving
-/// comes from the truth labels until the classifier decides it.
+/// comes from the truth labels (`oracle`, `monoslam` with trackers) or from the classifier
+/// (`monoslambot`); with `known_camera` the classifier's rays come from the true camera too.
 struct TrackerConfig {
   bool enabled = false;  ///< forced on by estimator type `bot`
   /// Where the ego-motion comes from: the true camera (`known_camera`, as in the simulated
@@ -186,14 +191,26 @@ struct TrackerConfig {
   slam::TrackerBankOptions bank;
 };
 
+/// Moving-feature classification of estimator type `monoslambot` (docs/classification.md).
+struct ClassifierConfig {
+  slam::ClassifierOptions options;
+  /// Re-test map features whose innovations turn persistently inconsistent (the window and
+  /// probability are MonoSlamOptions::consistency_window / consistency_probability).
+  bool retest = true;
+};
+
 /// The estimator a run feeds and its settings (`slambot run`, `slambot mc`).
 struct EstimatorConfig {
-  /// `monoslam`: the MonoSLAM EKF (plus trackers when enabled); `bot`: trackers only, on the
-  /// known camera (no SLAM, no camera estimate).
-  enum class Type { MonoSlam, Bot };
+  /// `monoslam`: the MonoSLAM EKF, every feature mapped (with a `trackers` section: the moving
+  /// ones tracked instead, by the truth labels, which is `oracle`); `monoslambot`: every new
+  /// feature classified, static ones mapped, moving ones tracked; `oracle`: the same with
+  /// the truth labels in place of the classifier; `bot`: trackers only, on the known camera
+  /// (no SLAM, no camera estimate).
+  enum class Type { MonoSlam, Bot, MonoSlamBot, Oracle };
   Type type = Type::MonoSlam;
   slam::MonoSlamOptions monoslam;
   TrackerConfig trackers;
+  ClassifierConfig classifier;
   /// Prior of the initial camera state, centred on a draw around the true state (stream
   /// "filter_init"), so that the filter starts consistent.
   double init_sigma_position = 1e-3;          ///< [m] (YAML: sigma_position_mm)
@@ -201,6 +218,9 @@ struct EstimatorConfig {
   double init_sigma_velocity = 0.1;           ///< [m/s]
   double init_sigma_angular_velocity = 0.1;   ///< [rad/s] (YAML: sigma_angular_velocity_deg)
 };
+
+/// The YAML name of an estimator type: "monoslam", "monoslambot", "oracle", "bot".
+const char* estimatorTypeName(EstimatorConfig::Type t);
 
 struct Scenario {
   std::string name;          ///< from the file name unless given

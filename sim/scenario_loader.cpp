@@ -717,7 +717,8 @@ void readObstacle(MapReader& r, ObstacleConfig& o, std::map<std::string, int>& n
 }
 
 void readBehaviour(MapReader& r, BehaviourConfig& b) {
-  static const std::vector<std::string> kAllKeys = {"velocity", "points", "speed", "loop", "heading_noise_deg"};
+  static const std::vector<std::string> kAllKeys = {"velocity", "points", "speed", "loop", "heading_noise_deg",
+                                                    "start_after"};
   using B = BehaviourConfig::Type;
   std::string type;
   if (!r.choice<B>("type", b.type,
@@ -752,6 +753,7 @@ void readBehaviour(MapReader& r, BehaviourConfig& b) {
       r.number("heading_noise_deg", b.heading_noise, atLeast(0), Need::Optional, kDeg);
       break;
   }
+  if (b.type != B::Bounce) r.number("start_after", b.start_after, atLeast(0));
   r.finish();
 }
 
@@ -835,7 +837,8 @@ void readSensor(MapReader& r, SensorConfig& s) {
 
 void readEstimator(MapReader& r, EstimatorConfig& e) {
   using T = EstimatorConfig::Type;
-  r.choice<T>("type", e.type, {{"monoslam", T::MonoSlam}, {"bot", T::Bot}});
+  r.choice<T>("type", e.type,
+              {{"monoslam", T::MonoSlam}, {"monoslambot", T::MonoSlamBot}, {"oracle", T::Oracle}, {"bot", T::Bot}});
   std::string assoc = "known";
   if (r.text("association", assoc) && assoc != "known")
     r.diag().error(r.get("association").Mark(), r.at("association"),
@@ -880,14 +883,34 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
     e.trackers.enabled = true;
     e.trackers.ego_motion = TrackerConfig::EgoMotion::KnownCamera;
   }
+  if (e.type == T::MonoSlamBot || e.type == T::Oracle) e.trackers.enabled = true;
+  if (e.type == T::MonoSlamBot) o.consistency_window = 8;
+  if (auto c = r.section("classifier")) {
+    if (e.type != T::MonoSlamBot)
+      c->diag().error(r.get("classifier").Mark(), r.at("classifier"),
+                      "only estimator type 'monoslambot' classifies features");
+    slam::ClassifierOptions& co = e.classifier.options;
+    using M = slam::ClassifierOptions::Method;
+    c->choice<M>("method", co.method, {{"ray_bundle", M::RayBundle}, {"epipolar", M::Epipolar}});
+    c->number("alpha", co.alpha, exclusive(0, 1));
+    c->number("min_parallax_deg", co.min_parallax_deg, above(0));
+    c->integer("rays", co.rays, 3);
+    c->integer("max_frames", co.max_frames, 1);
+    c->number("max_condition", co.max_condition, above(1));
+    c->boolean("retest", e.classifier.retest);
+    c->integer("consistency_window", o.consistency_window, 1);
+    c->number("consistency_probability", o.consistency_probability, exclusive(0, 1));
+    c->finish();
+  }
   if (auto t = r.section("trackers")) {
     using EM = TrackerConfig::EgoMotion;
     using I = TrackerConfig::Init;
     TrackerConfig& tc = e.trackers;
     if (e.type == T::MonoSlam) tc.enabled = true;  // a trackers section asks for them
     t->boolean("enabled", tc.enabled);
-    if (e.type == T::Bot && !tc.enabled)
-      t->diag().error(t->get("enabled").Mark(), t->at("enabled"), "estimator type 'bot' is the trackers: they cannot be disabled");
+    if (e.type != T::MonoSlam && !tc.enabled)
+      t->diag().error(t->get("enabled").Mark(), t->at("enabled"),
+                      "estimator types 'bot', 'monoslambot' and 'oracle' track moving features: trackers cannot be disabled");
     if (t->choice<EM>("ego_motion", tc.ego_motion, {{"known_camera", EM::KnownCamera}, {"slam_camera", EM::SlamCamera}}) &&
         e.type == T::Bot && tc.ego_motion == EM::SlamCamera)
       t->diag().error(t->get("ego_motion").Mark(), t->at("ego_motion"),

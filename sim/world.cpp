@@ -128,7 +128,8 @@ World::World(const Scenario& scenario, std::uint64_t run) : scenario_(scenario),
     bd.linearDamping = 0.0f;
     bd.angularDamping = 0.0f;
     const BehaviourConfig& b = oc.behaviour;
-    if (b.type == BehaviourConfig::Type::Bounce || b.type == BehaviourConfig::Type::ConstantVelocity)
+    if (b.type == BehaviourConfig::Type::Bounce ||
+        (b.type == BehaviourConfig::Type::ConstantVelocity && b.start_after <= 0.0))
       bd.linearVelocity.Set(static_cast<float>(b.velocity.x()), static_cast<float>(b.velocity.y()));
     b2Body* body = ph.world.CreateBody(&bd);
     attachFootprint(body, oc.footprint, oc.density, b.type == BehaviourConfig::Type::Bounce ? 1.0 : 0.0);
@@ -224,6 +225,10 @@ void World::advanceFrame() {
     for (std::size_t i = 0; i < ph.bodies.size(); ++i) {
       b2Body* body = ph.bodies[i];
       const BehaviourConfig& b = scenario_.world.objects[i].behaviour;
+      if (b.type != BehaviourConfig::Type::Bounce && time() + step * ph.dt < b.start_after) {
+        body->SetLinearVelocity(b2Vec2(0.0f, 0.0f));
+        continue;
+      }
       switch (b.type) {
         case BehaviourConfig::Type::ConstantVelocity:
           // Commanded every step: contacts can stop the object but not turn it.

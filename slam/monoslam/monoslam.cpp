@@ -7,6 +7,7 @@
 #include "slam/geometry/quaternion.hpp"
 #include "slam/landmarks/anchored_inverse_scaling.hpp"
 #include "slam/landmarks/inverse_depth.hpp"
+#include "slam/util/chi_square.hpp"
 
 namespace slam {
 
@@ -129,6 +130,20 @@ void MonoSlam::update(const Frame& frame) {
   report_.nis_dof = ur.nis_dof;
   for (std::size_t i = 0; i < z_ids.size(); ++i)
     if (ur.accepted_flags[i]) ++features_[z_ids[i]].matched;
+  if (options_.consistency_window > 0) {
+    const std::size_t w = static_cast<std::size_t>(options_.consistency_window);
+    const double limit = chiSquareQuantile(options_.consistency_probability, 2 * options_.consistency_window);
+    for (std::size_t i = 0; i < z_ids.size(); ++i) {
+      MapFeature& f = features_[z_ids[i]];
+      if (f.known) continue;
+      f.recent_chi2.push_back(ur.chi2[i]);
+      if (f.recent_chi2.size() > w) f.recent_chi2.erase(f.recent_chi2.begin());
+      if (f.recent_chi2.size() < w) continue;
+      double sum = 0.0;
+      for (double c : f.recent_chi2) sum += c;
+      if (!(sum <= limit)) report_.inconsistent.push_back(z_ids[i]);
+    }
+  }
   normaliseQuaternion();
   if (!checkHealthy(frame.index)) return;
 
@@ -157,6 +172,15 @@ void MonoSlam::update(const Frame& frame) {
   }
   report_.landmarks = static_cast<int>(features_.size());
   checkHealthy(frame.index);
+}
+
+bool MonoSlam::removeFeature(int id) {
+  const auto it = features_.find(id);
+  if (it == features_.end() || it->second.known) return false;
+  state_.removeBlock(it->second.block);
+  features_.erase(it);
+  report_.landmarks = static_cast<int>(features_.size());
+  return true;
 }
 
 void MonoSlam::switchLinearFeatures() {

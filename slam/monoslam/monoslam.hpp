@@ -45,6 +45,12 @@ struct MonoSlamOptions {
   bool anchor_inverse_scaling = true;
   double converged_ratio = 0.1;         ///< converged: largest position sd below this fraction of the distance
   int full_psd_check_every = 0;         ///< every k-th frame also test P by LDLT (0: never; O(n^3))
+  /// Persistent-inconsistency watch (MonoSLAMBOT's re-test of map features): a feature is
+  /// reported in FrameReport::inconsistent when the sum of the individual chi-square values
+  /// (2 dof each, accepted or gated) of its last consistency_window measurements exceeds the
+  /// chi-square(2 x window) quantile of consistency_probability. 0: off. Typical 8.
+  int consistency_window = 0;
+  double consistency_probability = 0.9999;  ///< of the watch's windowed sum
 };
 
 /// The camera's pose, rates and pose covariance in the NEES convention of docs/geometry.md.
@@ -81,6 +87,9 @@ struct FrameReport {
   double nis = 0.0;           ///< joint NIS of the fused batch
   int nis_dof = 0;
   int landmarks = 0;          ///< features in the map after the frame
+  /// Map features whose last consistency_window innovations are jointly inconsistent
+  /// (MonoSlamOptions::consistency_window); the filter keeps them, the caller decides.
+  std::vector<int> inconsistent;
 };
 
 class MonoSlam {
@@ -108,6 +117,13 @@ class MonoSlam {
   /// Fuse the frame's measurements, manage the map.
   void update(const Frame& frame);
 
+  /// Remove map feature id (its block is marginalised out). Unlike a deletion for failed
+  /// matches the id is not retired: it may be initialised again. False for an unknown id or a
+  /// known-target point.
+  bool removeFeature(int id);
+  /// True if feature id is in the map.
+  bool hasFeature(int id) const { return features_.count(id) > 0; }
+
   CameraEstimate camera() const;
   std::vector<LandmarkEstimate> landmarks() const;
   const FrameReport& report() const { return report_; }
@@ -126,6 +142,7 @@ class MonoSlam {
     int predicted = 0;
     int matched = 0;
     int first_frame = 0;
+    std::vector<double> recent_chi2;  // consistency watch: last measurements' chi-square, oldest first
   };
   CameraPoseQ cameraPoseQ() const;
   void normaliseQuaternion();

@@ -207,7 +207,8 @@ TEST_CASE("with trackers on the SLAM camera MonoSLAM maps only the static featur
   // scenarios/room_walkers.yaml cut to 10 s, 10 runs (run indices 0-9, seed 7). With the
   // walkers' features mapped as if static the camera ANEES leaves its 95% band for good;
   // with trackers on (truth labels decide which features are moving, the trackers ride on
-  // the SLAM estimate) the map holds no walker feature and the ANEES is inside its band for
+  // the SLAM estimate) the map holds no feature of a moving walker at the end (a walker that
+  // has stopped at a wall is static, and may be mapped) and the ANEES is inside its band for
   // at least 80% of the frames (measured: 20 runs of 20 s, 0.94).
   for (bool trackers : {false, true}) {
     std::vector<std::string> o = {"duration=10"};
@@ -222,11 +223,12 @@ TEST_CASE("with trackers on the SLAM camera MonoSLAM maps only the static featur
       const sim::RunResult r = sim::runEstimator(*lr.scenario, ro);
       REQUIRE_FALSE(r.diverged);
       for (const auto& m : r.frames) acc.add(m.frame, run, m.nees_pose), created += m.tracker_created;
-      for (int obj : r.final_landmark_object) mapped_moving += obj >= 0 ? 1 : 0;
+      for (std::size_t i = 0; i < r.final_landmark_object.size(); ++i)
+        mapped_moving += r.final_landmark_object[i] >= 0 && r.final_landmark_speed[i] > sim::kMovingSpeed ? 1 : 0;
     }
     const auto sum = acc.summary();
     INFO("trackers " << trackers << ": pose ANEES " << sum.anees << ", frames inside " << sum.fraction_inside
-                     << ", trackers created " << created << ", walker features in the final maps " << mapped_moving);
+                     << ", trackers created " << created << ", moving walker features in the final maps " << mapped_moving);
     if (trackers) {
       CHECK(created > 0);
       CHECK(mapped_moving == 0);

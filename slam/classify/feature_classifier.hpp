@@ -1,0 +1,100 @@
+#pragma once
+// Static or moving? Each new feature is a candidate; its viewing rays (uncertain Plücker lines
+// from the camera estimate and the pixel) are kept as parallax grows, and once enough are
+// kept a chi-square test asks whether they meet in one point, as the rays of a static point
+// do. The two-view epipolar test is the baseline beside it. docs/classification.md.
+
+#include <Eigen/Core>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "slam/geometry/pinhole.hpp"
+#include "slam/geometry/projective.hpp"
+#include "slam/geometry/se3.hpp"
+
+namespace slam {
+
+enum class MotionClass { Undecided, Static, Moving };
+/// "undecided", "static", "moving".
+const char* motionClassName(MotionClass c);
+
+struct ClassifierOptions {
+  /// `ray_bundle`: the rays' incidence in one point (2n - 3 dof, n = rays); `epipolar`: the
+  /// epipolar distance of the second ray against the first (1 dof), the usual two-view test.
+  enum class Method { RayBundle, Epipolar };
+  Method method = Method::RayBundle;
+  double alpha = 0.01;             ///< significance: probability of deciding `moving` for a static point
+  double min_parallax_deg = 2.0;   ///< [deg] angle between a ray and the last kept one before it is kept
+  int rays = 3;                    ///< rays of a ray-bundle decision (>= 3); the epipolar test takes two
+  int max_frames = 90;             ///< frames after the first ray without a decision: given up (undecided)
+  double max_condition = 1e8;      ///< ray bundle: a worse-conditioned intersection waits for more parallax
+};
+
+/// One classification of one feature (a re-test starts a new one, attempt + 1).
+struct ClassificationRecord {
+  int id = -1;
+  int attempt = 0;              ///< 0 at first sight, then one more per re-test
+  int first_frame = -1;         ///< frame of the first ray
+  int last_frame = -1;          ///< frame of the last observation
+  int decision_frame = -1;      ///< frame of the decision, or of giving up; -1 while pending
+  MotionClass decision = MotionClass::Undecided;
+  bool given_up = false;        ///< undecided for good: max_frames passed
+  std::string reason;           ///< why undecided, or "behind" for rays that meet behind a camera
+  int rays = 0;                 ///< rays kept so far
+  double parallax_deg = 0.0;    ///< angle between the first and the last kept ray [deg]
+  double T = NAN;               ///< the test statistic of the decision
+  int dof = 0;                  ///< its degrees of freedom
+  double threshold = NAN;       ///< chi-square(dof) quantile of 1 - alpha
+  bool pending() const { return decision == MotionClass::Undecided && !given_up; }
+};
+
+class FeatureClassifier {
+ public:
+  FeatureClassifier(const Pinhole& cam, const ClassifierOptions& options);
+
+  /// One observation of feature id at `frame` from the camera pose T_wc with covariance
+  /// P_pose (POSE perturbation; zero for a known camera) and pixel noise sigma [px]. Starts a
+  /// record at the first observation; a decided or given-up record ignores further ones.
+  /// Returns the record after the observation.
+  const ClassificationRecord& observe(int id, int frame, const SE3& T_wc, const Mat6& P_pose,
+                                      const Eigen::Vector2d& uv, double sigma);
+  /// Classify feature id again from its next observation on (its current record is kept in
+  /// the history): for a map feature whose innovations turned inconsistent.
+  void restart(int id);
+  /// The current decision for id (Undecided for an unknown id).
+  MotionClass decision(int id) const;
+  /// The current record of id, or nullptr.
+  const ClassificationRecord* record(int id) const;
+
+  /// Features whose classification is pending.
+  int pendingCount() const;
+  /// Every record, closed ones (re-tested) and current ones, ordered by (id, attempt).
+  std::vector<ClassificationRecord> records() const;
+  const ClassifierOptions& options() const { return options_; }
+
+ private:
+  struct KeptRay {
+    int frame = 0;
+    SE3 T_wc;
+    Mat6 P_pose;
+    Eigen::Vector2d uv;
+    double sigma = 1.0;
+    Eigen::Vector3d d_w;  // unit direction
+    UncertainLine line;
+  };
+  struct Candidate {
+    ClassificationRecord rec;
+    std::vector<KeptRay> rays;
+  };
+  void decide(Candidate* c, int frame);
+
+  Pinhole cam_;
+  ClassifierOptions options_;
+  double cos_parallax_ = 1.0;
+  std::map<int, Candidate> current_;
+  std::vector<ClassificationRecord> closed_;
+  std::map<int, int> next_attempt_;
+};
+
+}  // namespace slam

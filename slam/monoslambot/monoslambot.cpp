@@ -1,0 +1,101 @@
+#include "slam/monoslambot/monoslambot.hpp"
+
+#include <algorithm>
+
+namespace slam {
+
+EgoMotion egoMotionFromEstimates(const CameraEstimate& a, const CameraEstimate& b) {
+  const double dt = b.t - a.t;
+  EgoMotion m = egoMotionBetween(a.T_wc, b.T_wc, dt);
+  // Over dt the camera moves by about v dt and turns by omega dt: T = -R_cw v dt and
+  // R = Exp(-omega dt) to first order, so only the rates' uncertainty enters.
+  Mat6 J = Mat6::Zero();
+  J.topLeftCorner<3, 3>() = -dt * a.T_wc.R.transpose();
+  J.bottomRightCorner<3, 3>() = -dt * Mat3::Identity();
+  m.cov = J * a.P_rates * J.transpose();
+  return m;
+}
+
+MonoSlamBot::MonoSlamBot(const Pinhole& cam, const MonoSlamBotOptions& options, const MonoSlam::InitialCamera& init)
+    : options_(options), slam_(cam, options.slam, init), classifier_(cam, options.classifier), bank_(cam, options.trackers) {}
+
+void MonoSlamBot::process(const Frame& frame, const SE3* known_T_wc) {
+  report_ = MonoSlamBotReport{};
+  if (slam_.diverged()) return;
+  slam_in_.index = moving_in_.index = frame.index;
+  slam_in_.t = moving_in_.t = frame.t;
+  slam_in_.features.clear();
+  moving_in_.features.clear();
+  candidates_.clear();
+
+  // Oracle: a map feature whose object moves now leaves the map for a tracker.
+  if (oracle_) {
+    for (const FeatureMeasurement& m : frame.features)
+      if (slam_.hasFeature(m.id) && oracle_(m.id) && slam_.removeFeature(m.id)) ++report_.to_trackers;
+  }
+  for (const FeatureMeasurement& m : frame.features) {
+    if (slam_.hasFeature(m.id)) {
+      slam_in_.features.push_back(m);
+    } else if (bank_.tracker(m.id)) {
+      moving_in_.features.push_back(m);
+    } else if (oracle_) {
+      (oracle_(m.id) ? moving_in_ : slam_in_).features.push_back(m);
+    } else {
+      switch (classifier_.decision(m.id)) {
+        case MotionClass::Static: slam_in_.features.push_back(m); break;
+        case MotionClass::Moving: moving_in_.features.push_back(m); break;
+        case MotionClass::Undecided:
+          // Pending candidates are classified below; given-up ones are not used.
+          if (!classifier_.record(m.id) || classifier_.record(m.id)->pending()) candidates_.push_back(&m);
+          break;
+      }
+    }
+  }
+
+  slam_.predict(frame.t);
+  slam_.update(slam_in_);
+  if (slam_.diverged()) return;
+  CameraEstimate c = slam_.camera();
+  if (known_T_wc) {
+    c.T_wc = *known_T_wc;
+    c.P_pose.setZero();
+  }
+
+  // Candidates, on the updated camera. A decision counts from this frame on.
+  for (const FeatureMeasurement* m : candidates_) {
+    const ClassificationRecord& rec = classifier_.observe(m->id, frame.index, c.T_wc, c.P_pose, m->uv, m->sigma);
+    if (rec.decision_frame != frame.index) continue;
+    if (rec.decision == MotionClass::Moving) {
+      ++report_.decided_moving;
+      moving_in_.features.push_back(*m);
+    } else if (rec.decision == MotionClass::Static) {
+      ++report_.decided_static;
+    } else {
+      ++report_.given_up;
+    }
+  }
+  // Map features whose innovations stay inconsistent: out of the map, classified again.
+  if (!oracle_ && options_.retest_inconsistent) {
+    for (int id : slam_.report().inconsistent) {
+      if (slam_.removeFeature(id)) {
+        classifier_.restart(id);
+        ++report_.retested;
+      }
+    }
+  }
+  // Trackers ride on the camera: the ego-motion since the previous frame, then the update.
+  ego_ = EgoMotion{};
+  if (last_) {
+    ego_ = known_T_wc ? egoMotionBetween(last_->T_wc, c.T_wc, c.t - last_->t) : egoMotionFromEstimates(*last_, c);
+    if (ego_.dt > 0.0) bank_.predict(ego_);
+  }
+  std::sort(moving_in_.features.begin(), moving_in_.features.end(),
+            [](const FeatureMeasurement& a, const FeatureMeasurement& b) { return a.id < b.id; });
+  bank_.update(moving_in_, c.T_wc);
+  last_ = c;
+  pose_ = c.T_wc;
+  pose_cov_ = c.P_pose;
+  report_.candidates = classifier_.pendingCount();
+}
+
+}  // namespace slam

@@ -1,0 +1,86 @@
+#pragma once
+// MonoSLAMBOT: MonoSLAM for the static world, a bearing-only tracker for each moving feature,
+// and the classifier between them. Every new feature is a candidate until the classifier
+// decides; static ones may enter the map, moving ones get a tracker that rides on the SLAM
+// camera, undecided ones keep collecting rays up to a limit. A map feature whose innovations
+// turn persistently inconsistent is taken out of the map and classified again (an object that
+// starts to move). docs/classification.md, section "MonoSLAMBOT".
+
+#include <functional>
+#include <optional>
+
+#include "slam/bot/tracker_bank.hpp"
+#include "slam/classify/feature_classifier.hpp"
+#include "slam/core/frame.hpp"
+#include "slam/monoslam/monoslam.hpp"
+
+namespace slam {
+
+struct MonoSlamBotOptions {
+  MonoSlamOptions slam;            ///< the map's filter (consistency_window drives the re-tests)
+  ClassifierOptions classifier;
+  TrackerBankOptions trackers;
+  /// Take map features the consistency watch flags out of the map and classify them again.
+  bool retest_inconsistent = true;
+};
+
+struct MonoSlamBotReport {
+  int candidates = 0;          ///< features still being classified after the frame
+  int decided_static = 0;      ///< classifications that ended static in this frame
+  int decided_moving = 0;      ///< ... moving
+  int given_up = 0;            ///< ... undecided for good
+  int retested = 0;            ///< map features taken out of the map for a new classification
+  int to_trackers = 0;         ///< map features handed to a tracker (oracle: truth says moving now)
+};
+
+/// The ego-motion between two SLAM estimates a (earlier) and b: the relative motion of the
+/// estimated poses, with the covariance of the motion over dt from a's velocity covariance,
+/// [dT ; dtheta] = [-R_cw(a) dt dv ; -dt domega] (docs/bot.md, "Ego-motion from SLAM").
+EgoMotion egoMotionFromEstimates(const CameraEstimate& a, const CameraEstimate& b);
+
+class MonoSlamBot {
+ public:
+  /// Labels from outside (the simulator's truth: the `oracle` estimator): moving(id) at the
+  /// current frame. With them the classifier is not used.
+  using Labels = std::function<bool(int id)>;
+
+  MonoSlamBot(const Pinhole& cam, const MonoSlamBotOptions& options, const MonoSlam::InitialCamera& init);
+
+  void setOracle(Labels moving) { oracle_ = std::move(moving); }
+  void addKnownLandmark(int id, const Eigen::Vector3d& p_w, const Eigen::Matrix3d& P) {
+    slam_.addKnownLandmark(id, p_w, P);
+  }
+
+  /// One frame: predict the map filter to frame.t, route every measurement (map, tracker or
+  /// classifier), update. known_T_wc: classify and track on this pose with zero covariance
+  /// instead of the SLAM estimate (the `known_camera` mode of the experiments).
+  void process(const Frame& frame, const SE3* known_T_wc = nullptr);
+
+  const MonoSlam& slam() const { return slam_; }
+  const TrackerBank& trackers() const { return bank_; }
+  TrackerBank& trackers() { return bank_; }
+  const FeatureClassifier& classifier() const { return classifier_; }
+  const MonoSlamBotReport& report() const { return report_; }
+  bool diverged() const { return slam_.diverged(); }
+  /// The pose the trackers rode on in the last frame, with its covariance (zero if known).
+  const SE3& trackerPose() const { return pose_; }
+  const Mat6& trackerPoseCovariance() const { return pose_cov_; }
+  /// The ego-motion given to the trackers in the last frame (identity at the first).
+  const EgoMotion& lastEgoMotion() const { return ego_; }
+
+ private:
+  MonoSlamBotOptions options_;
+  MonoSlam slam_;
+  FeatureClassifier classifier_;
+  TrackerBank bank_;
+  Labels oracle_;
+  MonoSlamBotReport report_;
+  std::optional<CameraEstimate> last_;  // the trackers' camera at the previous frame
+  SE3 pose_;
+  Mat6 pose_cov_ = Mat6::Zero();
+  EgoMotion ego_;
+  Frame slam_in_, moving_in_;
+  std::vector<const FeatureMeasurement*> candidates_;
+};
+
+}  // namespace slam
