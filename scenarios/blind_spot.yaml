@@ -52,7 +52,7 @@ estimator:
   type: monoslambot
   prior: {inverse_depth_mean: 0.15, inverse_depth_sigma: 0.075}
   process_noise: {linear_acc: 0.05, angular_acc: 0.05}
-  classifier: {alpha: 0.01, min_parallax_deg: 2.0}
+  classifier: {alpha: 0.01, min_parallax_deg: 2.0, max_frames: 200}
   trackers:
     ego_motion: known_camera
     prior: {inverse_depth_mean: 0.15, inverse_depth_sigma: 0.075, sigma_velocity: 0.5}

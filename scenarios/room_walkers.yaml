@@ -1,7 +1,8 @@
 # room_walkers: the room of room_static with three people walking (box footprints 0.5 m x
 # 0.3 m, 1.7 m tall, 30 features each): one at constant velocity, one on a waypoint loop,
 # one on a random walk. The camera walks a smooth loop through the room with hand-shake.
-# For: MonoSLAM with and without moving-feature classification (MonoSLAMBOT), classifier
+# For: MonoSLAM with and without moving-feature classification (MonoSLAMBOT: override
+# estimator.type=monoslambot, or oracle for the truth labels), classifier
 # recall and precision; the default scenario of tools/demo. Its static part alone is
 # consistent (20 runs of 20 s with the walkers' features removed: 0.94 of frames in band);
 # with the walkers' features mapped as if static, MonoSLAM fails (pose ANEES in the
@@ -88,3 +89,13 @@ estimator:
   process_noise: {linear_acc: 0.7, angular_acc: 2.4}
   max_new_per_frame: 1
   initial: {sigma_velocity: 0.01, sigma_angular_velocity_deg: 0.5}
+  # Used by --set estimator.type=monoslambot (docs/classification.md; docs/results.md has the
+  # comparison): rays 0.3 m of camera travel apart, because a walker's own motion turns its
+  # rays as fast as the camera's does and rays taken after little travel nearly meet;
+  # alpha 0.001, as the scene has six times more static features than moving ones; a
+  # 15-frame consistency watch at 0.999 for mapped features that start to misbehave.
+  classifier:
+    alpha: 0.001
+    min_baseline: 0.3
+    consistency_window: 15
+    consistency_probability: 0.999

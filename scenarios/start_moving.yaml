@@ -1,6 +1,8 @@
 # start_moving: the static room of room_static with a cart (0.6 m x 0.4 m, 1 m tall, 30
-# features) that stands still for 8 s, long enough for its features to be classified static
-# and mapped, and then rolls along the room at 0.4 m/s. MonoSLAMBOT's consistency watch must
+# features) near the west wall that stands still for 8 s, long enough for its features to be
+# classified static and mapped, and then rolls east at 0.3 m/s, along the orbiting camera's
+# line of sight (rolling south, parallel to the camera's motion, it would sit in the blind
+# spot of scenarios/blind_spot.yaml). MonoSLAMBOT's consistency watch must
 # notice the mapped cart features' innovations turning inconsistent, take them out of the map
 # and classify them again (now moving), before they corrupt the camera estimate.
 # For: the re-test of map features (docs/classification.md, "Objects that start to move").
@@ -44,9 +46,9 @@ world:
       shape: box
       size: [0.6, 0.4]
       height: 1.0
-      position: [-1.5, 2.0]
+      position: [-2.8, 1.0]
       features: 30
-      behaviour: {type: constant_velocity, velocity: [0.4, 0.0], start_after: 8.0}
+      behaviour: {type: constant_velocity, velocity: [0.3, 0.0], start_after: 8.0}
 sensor:
   type: projection
   margin_px: 5
@@ -59,7 +61,7 @@ estimator:
   landmark: inverse_scaling
   prior: {inverse_depth_mean: 0.25, inverse_depth_sigma: 0.125}
   process_noise: {linear_acc: 0.14, angular_acc: 0.41}
-  max_new_per_frame: 1
+  max_new_per_frame: 3
   initial: {sigma_velocity: 0.01, sigma_angular_velocity_deg: 0.5}
   classifier: {alpha: 0.01}
   trackers:

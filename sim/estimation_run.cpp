@@ -201,6 +201,9 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
     mo.classifier = est.classifier.options;
     mo.trackers = est.trackers.bank;
     mo.retest_inconsistent = est.classifier.retest;
+    mo.correlated_rays = classify && !known_camera && est.classifier.correlated;
+    mo.keyframe_baseline = est.classifier.keyframe_baseline;
+    mo.max_keyframes = est.classifier.max_keyframes;
     filter = std::make_unique<slam::MonoSlamBot>(scenario.camera.intrinsics, mo, initialCamera(est, first.camera, init_rng));
     const double ts = scenario.world.target.sigma;
     for (int i = 0; i < sim.world().targetCount(); ++i) {
@@ -224,7 +227,7 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
       bank->setPriorMeans(truthSampledPriors(sim, tracker_rng, est.trackers.bank.bot));
   }
 
-  // Truth of each classification at its decision: (id, attempt) -> feature.
+  // Truth of each classification over its window: (id, attempt) -> feature.
   std::map<std::pair<int, int>, ClassifiedFeature> decided;
   slam::Frame statics, moving;
   slam::SE3 last_pose;
@@ -262,14 +265,16 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
         m.given_up = br.given_up;
         m.retested = br.retested + br.to_trackers;
         if (classify) {
+          // Truth of a classification: moving if the feature moved at any frame it was
+          // observed in while being classified (its top speed over the window).
           for (const slam::FeatureMeasurement& fm : f.measurements.features) {
             const slam::ClassificationRecord* rec = filter->classifier().record(fm.id);
-            if (!rec || rec->decision_frame != f.index) continue;
-            ClassifiedFeature cf;
-            cf.rec = *rec;
-            cf.truth_speed = featureSpeed(sim.world(), fm.id, &cf.object);
+            if (!rec || !(rec->pending() || rec->decision_frame == f.index)) continue;
+            ClassifiedFeature& cf = decided[{rec->id, rec->attempt}];
+            int object = -1;
+            cf.truth_speed = std::max(cf.truth_speed, featureSpeed(sim.world(), fm.id, &object));
+            cf.object = object;
             cf.truth_moving = cf.truth_speed > kMovingSpeed;
-            decided[{rec->id, rec->attempt}] = cf;
           }
         }
       }
@@ -301,8 +306,8 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
   while (!sim.done()) process(sim.step());
 
   if (classify) {
-    // Every record: decided ones with their truth at the decision, pending ones with the
-    // truth at the end of the run.
+    // Every record with the truth over its window (a record never observed after a re-test
+    // gets the truth at the end of the run).
     for (const slam::ClassificationRecord& rec : filter->classifier().records()) {
       const auto it = decided.find({rec.id, rec.attempt});
       ClassifiedFeature cf;

@@ -1,5 +1,7 @@
 #include "sim/montecarlo.hpp"
 
+#include "sim/scoring/classification.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
@@ -344,6 +346,10 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
   double tracker_se_pos = 0.0, tracker_se_vel = 0.0;
   double ate_sum = 0.0;
   int ate_runs = 0;
+  // Classification (runs with a classification.csv): pooled over runs, in run order.
+  ClassificationCounts cls_first, cls_final, cls_all;
+  int cls_runs = 0;
+  double cls_alpha = kNaN;
 
   for (const int run : spec.plannedRuns()) {  // run order: every sum below is in run order
     const fs::path dir = runs_dir / runFolderName(run);
@@ -354,6 +360,19 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
     const nlohmann::json summary = readJsonFile(dir / "summary.json");
     const std::vector<MetricsRow> rows = readMetrics(dir / "metrics.csv");
     ++completed;
+    if (fs::is_regular_file(dir / "classification.csv")) {
+      std::vector<ClassifiedFeature> recs;
+      try {
+        recs = readClassificationCsv((dir / "classification.csv").string());
+      } catch (const std::runtime_error& e) {
+        throw BatchError(e.what());
+      }
+      cls_first.add(countClassifications(recs, ClassificationView::First));
+      cls_final.add(countClassifications(recs, ClassificationView::Final));
+      cls_all.add(countClassifications(recs, ClassificationView::All));
+      ++cls_runs;
+      if (summary.contains("classification")) cls_alpha = summary["classification"].value("alpha", kNaN);
+    }
     if (gauge.is_null() && summary.contains("gauge")) gauge = summary["gauge"];
     if (summary.value("diverged", false)) {
       diverged.push_back({{"run", run},
@@ -476,6 +495,12 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
                {"values", n_pos}};
   j["sim3_ate_rmse_m"] = {{"mean", ate_runs ? nanToNull(ate_sum / ate_runs) : nullptr}, {"runs", ate_runs}};
   j["gauge"] = gauge;
+  if (cls_runs > 0)
+    j["classification"] = {{"runs", cls_runs},
+                           {"alpha", nanToNull(cls_alpha)},
+                           {"first", classificationJson(cls_first, cls_alpha)},
+                           {"final", classificationJson(cls_final, cls_alpha)},
+                           {"all", classificationJson(cls_all, cls_alpha)}};
 
   writeFileAtomic((fs::path(batch_dir) / "anees.csv").string(), csv);
   writeFileAtomic((fs::path(batch_dir) / "mc_summary.json").string(), j.dump(2) + "\n");

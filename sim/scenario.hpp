@@ -197,6 +197,12 @@ struct ClassifierConfig {
   /// Re-test map features whose innovations turn persistently inconsistent (the window and
   /// probability are MonoSlamOptions::consistency_window / consistency_probability).
   bool retest = true;
+  /// Rays at keyframes whose poses are cloned into the filter, tested with their joint
+  /// covariance (slam::MonoSlamBotOptions::correlated_rays); false: each ray's pose covariance
+  /// alone, as if independent. Only with the SLAM camera.
+  bool correlated = true;
+  double keyframe_baseline = 0.05;  ///< [m] camera travel between keyframes
+  int max_keyframes = 16;           ///< pose clones kept
 };
 
 /// The estimator a run feeds and its settings (`slambot run`, `slambot mc`).

@@ -886,18 +886,23 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
   if (e.type == T::MonoSlamBot || e.type == T::Oracle) e.trackers.enabled = true;
   if (e.type == T::MonoSlamBot) o.consistency_window = 8;
   if (auto c = r.section("classifier")) {
-    if (e.type != T::MonoSlamBot)
+    if (e.type == T::Bot)
       c->diag().error(r.get("classifier").Mark(), r.at("classifier"),
-                      "only estimator type 'monoslambot' classifies features");
+                      "estimator type 'bot' runs no SLAM and classifies nothing (the section is for 'monoslambot'; "
+                      "'monoslam' and 'oracle' keep it unused, so that a file can switch with --set estimator.type)");
     slam::ClassifierOptions& co = e.classifier.options;
     using M = slam::ClassifierOptions::Method;
     c->choice<M>("method", co.method, {{"ray_bundle", M::RayBundle}, {"epipolar", M::Epipolar}});
     c->number("alpha", co.alpha, exclusive(0, 1));
     c->number("min_parallax_deg", co.min_parallax_deg, above(0));
     c->integer("rays", co.rays, 3);
+    c->number("min_baseline", co.min_baseline, atLeast(0));
     c->integer("max_frames", co.max_frames, 1);
     c->number("max_condition", co.max_condition, above(1));
     c->boolean("retest", e.classifier.retest);
+    c->boolean("correlated", e.classifier.correlated);
+    c->number("keyframe_baseline", e.classifier.keyframe_baseline, above(0));
+    c->integer("max_keyframes", e.classifier.max_keyframes, 3);
     c->integer("consistency_window", o.consistency_window, 1);
     c->number("consistency_probability", o.consistency_probability, exclusive(0, 1));
     c->finish();

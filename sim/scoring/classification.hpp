@@ -13,16 +13,16 @@
 
 namespace sim {
 
-/// A feature counts as moving when its true speed exceeds this at the decision [m/s]
-/// (objects that stand still, before `start_after`, are static).
+/// A feature counts as moving in a classification when its true speed exceeds this at any
+/// frame it was observed in while being classified [m/s] (objects that stand still, before
+/// `start_after` or stopped at a wall, are static).
 constexpr double kMovingSpeed = 0.01;
 
-/// One classification record with the truth at its decision frame (or at the end of the run
-/// while still pending).
+/// One classification record with the truth over its window (first observation to decision).
 struct ClassifiedFeature {
   slam::ClassificationRecord rec;
   bool truth_moving = false;
-  double truth_speed = 0.0;  ///< [m/s]
+  double truth_speed = 0.0;  ///< top true speed over the window [m/s]
   int object = -1;           ///< -1: a static point of the world, else the object index
 };
 

@@ -1,5 +1,6 @@
 #include "slam/classify/feature_classifier.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -28,7 +29,7 @@ FeatureClassifier::FeatureClassifier(const Pinhole& cam, const ClassifierOptions
 }
 
 const ClassificationRecord& FeatureClassifier::observe(int id, int frame, const SE3& T_wc, const Mat6& P_pose,
-                                                       const Eigen::Vector2d& uv, double sigma) {
+                                                       const Eigen::Vector2d& uv, double sigma, int keyframe) {
   auto it = current_.find(id);
   if (it == current_.end()) {
     Candidate c;
@@ -43,6 +44,7 @@ const ClassificationRecord& FeatureClassifier::observe(int id, int frame, const 
 
   KeptRay r;
   r.frame = frame;
+  r.keyframe = keyframe;
   r.T_wc = T_wc;
   r.P_pose = P_pose;
   r.uv = uv;
@@ -50,14 +52,16 @@ const ClassificationRecord& FeatureClassifier::observe(int id, int frame, const 
   r.d_w = (T_wc.R * backProject(cam_, uv)).normalized();
   // A ray is kept once it has turned by the parallax threshold from the last kept one: the
   // angle between the rays of a static point is its triangulation angle.
-  const bool keep = c.rays.empty() || r.d_w.dot(c.rays.back().d_w) <= cos_parallax_;
+  const bool at_keyframe = !provider_ || keyframe >= 0;
+  const bool keep = at_keyframe && (c.rays.empty() || (r.d_w.dot(c.rays.back().d_w) <= cos_parallax_ &&
+                                                       (T_wc.t - c.rays.back().T_wc.t).norm() >= options_.min_baseline));
   if (keep) {
-    r.line = viewingRay(cam_, T_wc, P_pose, uv, sigma);
+    if (!provider_) r.line = viewingRay(cam_, T_wc, P_pose, uv, sigma);
     c.rays.push_back(r);
     c.rec.rays = static_cast<int>(c.rays.size());
     c.rec.parallax_deg = std::acos(std::clamp(c.rays.front().d_w.dot(r.d_w), -1.0, 1.0)) * 180.0 / M_PI;
     const int needed = options_.method == ClassifierOptions::Method::Epipolar ? 2 : options_.rays;
-    if (c.rec.rays >= needed) decide(&c, frame);
+    if (c.rec.rays >= needed) provider_ ? decideCorrelated(&c, frame) : decide(&c, frame);
   }
   if (c.rec.pending() && frame - c.rec.first_frame >= options_.max_frames) {
     c.rec.given_up = true;
@@ -97,24 +101,105 @@ void FeatureClassifier::decide(Candidate* c, int frame) {
     }
     rec.T = b.T;
     rec.dof = b.dof;
-    // Lines meet behind a camera: no static point in front of the cameras explains them.
-    for (const KeptRay& r : c->rays) {
-      if (r.d_w.dot(b.p_w - r.T_wc.t) <= 0.0) {
+    std::vector<SE3> poses;
+    for (const KeptRay& r : c->rays) poses.push_back(r.T_wc);
+    finish(c, frame, poses, &b.p_w);
+    return;
+  }
+  finish(c, frame, {}, nullptr);
+}
+
+void FeatureClassifier::finish(Candidate* c, int frame, const std::vector<SE3>& poses, const Vec3* p_w) {
+  ClassificationRecord& rec = c->rec;
+  rec.reason.clear();
+  // Lines meet behind a camera: no static point in front of the cameras explains them.
+  if (p_w) {
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+      const double depth = (*p_w - poses[i].t).dot(poses[i].R.col(2));  // along the optical axis
+      if (depth <= 0.0) {
         rec.reason = "behind";
         break;
       }
+      if (depth < options_.min_depth) rec.reason = "near";
     }
   }
   rec.threshold = chiSquareQuantile(1.0 - options_.alpha, rec.dof);
   rec.decision_frame = frame;
-  if (rec.reason == "behind" || !(rec.T <= rec.threshold)) {
+  if (!rec.reason.empty() || !(rec.T <= rec.threshold)) {
     rec.decision = MotionClass::Moving;
   } else {
     rec.decision = MotionClass::Static;
-    rec.reason.clear();
   }
   c->rays.clear();  // decided: the rays are not needed any more
   c->rays.shrink_to_fit();
+}
+
+void FeatureClassifier::decideCorrelated(Candidate* c, int frame) {
+  ClassificationRecord& rec = c->rec;
+  const int n = static_cast<int>(c->rays.size());
+  std::vector<int> kf;
+  for (const KeptRay& r : c->rays) kf.push_back(r.keyframe);
+  std::vector<SE3> poses;
+  Eigen::MatrixXd P;
+  provider_(kf, &poses, &P);
+  auto waitForParallax = [&]() {
+    rec.reason = "conditioning";
+    c->rays.pop_back();
+    rec.rays = static_cast<int>(c->rays.size());
+  };
+  if (options_.method == ClassifierOptions::Method::Epipolar) {
+    const KeptRay& a = c->rays.front();
+    const KeptRay& b = c->rays.back();
+    Eigen::Matrix<double, 1, 6> J1, J2;
+    Eigen::Matrix<double, 1, 2> Ju1, Ju2;
+    const double e = epipolarResidual(cam_, poses.front(), a.uv, poses.back(), b.uv, &J1, &Ju1, &J2, &Ju2);
+    Eigen::Matrix<double, 1, 12> J;
+    J << J1, J2;
+    const double var = (J * P * J.transpose())(0, 0) + a.sigma * a.sigma * Ju1.squaredNorm() + b.sigma * b.sigma * Ju2.squaredNorm();
+    if (!(var > 0.0) || !std::isfinite(var)) return waitForParallax();
+    rec.T = e * e / var;
+    rec.dof = 1;
+    finish(c, frame, poses, nullptr);
+    return;
+  }
+  // Rays from the keyframes' current pose estimates; their joint covariance from the poses'
+  // joint covariance and each pixel's noise.
+  std::vector<Vec6> lines(static_cast<std::size_t>(n));
+  Eigen::MatrixXd J_L_pose = Eigen::MatrixXd::Zero(6 * n, 6 * n);
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(6 * n, 6 * n);
+  for (int i = 0; i < n; ++i) {
+    const KeptRay& r = c->rays[static_cast<std::size_t>(i)];
+    Mat6 Jp;
+    Eigen::Matrix<double, 6, 2> Ju;
+    lines[static_cast<std::size_t>(i)] = viewingRay(cam_, poses[static_cast<std::size_t>(i)], Mat6::Zero(), r.uv, 0.0, &Jp, &Ju).L;
+    J_L_pose.block<6, 6>(6 * i, 6 * i) = Jp;
+    cov.block<6, 6>(6 * i, 6 * i) = r.sigma * r.sigma * Ju * Ju.transpose();
+  }
+  cov += J_L_pose * P * J_L_pose.transpose();
+  RayBundleOptions bo;
+  bo.max_condition = options_.max_condition;
+  const RayBundleResult b = intersectCorrelatedRays(lines, cov, bo);
+  if (!b.ok) return waitForParallax();
+  rec.T = b.T;
+  rec.dof = b.dof;
+  finish(c, frame, poses, &b.p_w);
+}
+
+void FeatureClassifier::dropKeyframe(int keyframe) {
+  for (auto& [id, c] : current_) {
+    if (!c.rec.pending()) continue;
+    auto& v = c.rays;
+    v.erase(std::remove_if(v.begin(), v.end(), [keyframe](const KeptRay& r) { return r.keyframe == keyframe; }), v.end());
+    c.rec.rays = static_cast<int>(v.size());
+  }
+}
+
+bool FeatureClassifier::keyframeInUse(int keyframe) const {
+  for (const auto& [id, c] : current_)
+    if (c.rec.pending())
+      for (const KeptRay& r : c.rays)
+        if (r.keyframe == keyframe) return true;
+  return false;
 }
 
 void FeatureClassifier::restart(int id) {

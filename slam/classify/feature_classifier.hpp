@@ -5,6 +5,7 @@
 // do. The two-view epipolar test is the baseline beside it. docs/classification.md.
 
 #include <Eigen/Core>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -26,9 +27,17 @@ struct ClassifierOptions {
   Method method = Method::RayBundle;
   double alpha = 0.01;             ///< significance: probability of deciding `moving` for a static point
   double min_parallax_deg = 2.0;   ///< [deg] angle between a ray and the last kept one before it is kept
+  /// [m, map units] camera travel since the last kept ray before a ray is kept. The ray angle
+  /// alone is a poor proxy for the baseline of a moving point, whose own motion turns its ray:
+  /// decided after little camera travel its rays nearly meet (docs/classification.md).
+  double min_baseline = 0.0;
   int rays = 3;                    ///< rays of a ray-bundle decision (>= 3); the epipolar test takes two
   int max_frames = 90;             ///< frames after the first ray without a decision: given up (undecided)
   double max_condition = 1e8;      ///< ray bundle: a worse-conditioned intersection waits for more parallax
+  /// Ray bundle: rays that meet closer than this to a camera centre (or behind it) are not a
+  /// static point's [m, map units]: a point moving past a camera that barely translates gives
+  /// rays that all pass near the camera centre, and meet there. Typical: the sensor's min depth.
+  double min_depth = 0.2;
 };
 
 /// One classification of one feature (a re-test starts a new one, attempt + 1).
@@ -40,7 +49,8 @@ struct ClassificationRecord {
   int decision_frame = -1;      ///< frame of the decision, or of giving up; -1 while pending
   MotionClass decision = MotionClass::Undecided;
   bool given_up = false;        ///< undecided for good: max_frames passed
-  std::string reason;           ///< why undecided, or "behind" for rays that meet behind a camera
+  std::string reason;           ///< why undecided ("parallax", "conditioning"), or why moving without the
+                                ///< statistic: "behind" (rays meet behind a camera), "near" (closer than min_depth)
   int rays = 0;                 ///< rays kept so far
   double parallax_deg = 0.0;    ///< angle between the first and the last kept ray [deg]
   double T = NAN;               ///< the test statistic of the decision
@@ -56,9 +66,21 @@ class FeatureClassifier {
   /// One observation of feature id at `frame` from the camera pose T_wc with covariance
   /// P_pose (POSE perturbation; zero for a known camera) and pixel noise sigma [px]. Starts a
   /// record at the first observation; a decided or given-up record ignores further ones.
-  /// Returns the record after the observation.
+  /// With a pose provider (setPoseProvider) rays are kept only at keyframes (keyframe >= 0)
+  /// and P_pose is not used. Returns the record after the observation.
   const ClassificationRecord& observe(int id, int frame, const SE3& T_wc, const Mat6& P_pose,
-                                      const Eigen::Vector2d& uv, double sigma);
+                                      const Eigen::Vector2d& uv, double sigma, int keyframe = -1);
+
+  /// Correlated rays: provider(keyframes, &poses, &P) gives the current estimates of the
+  /// keyframes' camera poses and their joint covariance (6m x 6m, POSE perturbation), e.g.
+  /// MonoSlam::poseClones. Decisions then use the joint covariance of all their rays, and the
+  /// rays from the current pose estimates of their keyframes.
+  using PoseProvider = std::function<void(const std::vector<int>& keyframes, std::vector<SE3>* poses, Eigen::MatrixXd* P)>;
+  void setPoseProvider(PoseProvider provider) { provider_ = std::move(provider); }
+  /// A keyframe goes away: pending candidates lose their rays from it.
+  void dropKeyframe(int keyframe);
+  /// True if a pending candidate has a ray from this keyframe.
+  bool keyframeInUse(int keyframe) const;
   /// Classify feature id again from its next observation on (its current record is kept in
   /// the history): for a map feature whose innovations turned inconsistent.
   void restart(int id);
@@ -76,6 +98,7 @@ class FeatureClassifier {
  private:
   struct KeptRay {
     int frame = 0;
+    int keyframe = -1;
     SE3 T_wc;
     Mat6 P_pose;
     Eigen::Vector2d uv;
@@ -88,6 +111,9 @@ class FeatureClassifier {
     std::vector<KeptRay> rays;
   };
   void decide(Candidate* c, int frame);
+  void decideCorrelated(Candidate* c, int frame);
+  void finish(Candidate* c, int frame, const std::vector<SE3>& poses, const Vec3* p_w);
+  PoseProvider provider_;
 
   Pinhole cam_;
   ClassifierOptions options_;

@@ -40,3 +40,16 @@ struct RayBundleResult {
 RayBundleResult intersectRays(const std::vector<UncertainLine>& rays, const RayBundleOptions& o = {});
 
 }  // namespace slam
+
+namespace slam {
+
+/// intersectRays for rays whose errors are correlated, e.g. viewing rays from camera poses of
+/// one SLAM filter (whose errors at nearby frames are nearly the same): lines[i] are the rays'
+/// Plücker coordinates and cov (6n x 6n) their joint covariance. The residuals of all rays are
+/// stacked, d = [d_1; ...; d_n] (4n), and weighted with the rank-2n truncated pseudo-inverse
+/// of their joint covariance; T ~ chi-square(2n - 3) as before. With a block-diagonal cov it
+/// equals intersectRays. docs/classification.md, "Correlated rays".
+RayBundleResult intersectCorrelatedRays(const std::vector<Vec6>& lines, const Eigen::MatrixXd& cov,
+                                        const RayBundleOptions& o = {});
+
+}  // namespace slam

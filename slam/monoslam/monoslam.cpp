@@ -13,6 +13,7 @@ namespace slam {
 
 namespace {
 constexpr int kCameraKind = -1;
+constexpr int kCloneKind = -2;
 int kindTag(LandmarkKind k) { return static_cast<int>(k); }
 }  // namespace
 
@@ -181,6 +182,44 @@ bool MonoSlam::removeFeature(int id) {
   features_.erase(it);
   report_.landmarks = static_cast<int>(features_.size());
   return true;
+}
+
+int MonoSlam::addPoseClone() {
+  const Vec13 x = state_.segment(camera_block_);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(7, 13);
+  J.leftCols<7>().setIdentity();
+  const BlockId b = state_.addBlockFrom(kCloneKind, x.head<7>(), {{camera_block_, 0, J}}, Eigen::MatrixXd::Zero(7, 7));
+  clones_[next_clone_] = b;
+  return next_clone_++;
+}
+
+void MonoSlam::removePoseClone(int handle) {
+  const auto it = clones_.find(handle);
+  if (it == clones_.end()) return;
+  state_.removeBlock(it->second);
+  clones_.erase(it);
+}
+
+void MonoSlam::poseClones(const std::vector<int>& handles, std::vector<SE3>* poses, Eigen::MatrixXd* P) const {
+  const int m = static_cast<int>(handles.size());
+  poses->clear();
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(6 * m, 7 * m);
+  std::vector<const StateBlock*> blocks;
+  for (int i = 0; i < m; ++i) {
+    const BlockId b = clones_.at(handles[static_cast<std::size_t>(i)]);
+    blocks.push_back(&state_.block(b));
+    const auto x = state_.segment(b);
+    Vec13 full = Vec13::Zero();
+    full.head<7>() = x;
+    poses->push_back(cameraPose(full));
+    J.block<6, 7>(6 * i, 7 * i) = poseErrorJacobian(x.segment<4>(CameraStateIndex::q));
+  }
+  Eigen::MatrixXd Pc(7 * m, 7 * m);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      Pc.block<7, 7>(7 * i, 7 * j) = state_.P().block<7, 7>(blocks[static_cast<std::size_t>(i)]->offset, blocks[static_cast<std::size_t>(j)]->offset);
+  *P = J * Pc * J.transpose();
+  *P = 0.5 * (*P + P->transpose()).eval();
 }
 
 void MonoSlam::switchLinearFeatures() {

@@ -124,6 +124,18 @@ class MonoSlam {
   /// True if feature id is in the map.
   bool hasFeature(int id) const { return features_.count(id) > 0; }
 
+  /// Stochastic cloning: a copy of the current camera pose [r ; q] as a block of its own,
+  /// fully correlated with the state, which later updates keep refining through the
+  /// correlations. Returns its handle. The classifier takes its rays at such clones, so that
+  /// it has the joint covariance of the poses its rays come from (docs/classification.md).
+  int addPoseClone();
+  /// Marginalise a clone out (unknown handles are ignored).
+  void removePoseClone(int handle);
+  /// The clones' poses (as SE3) and their joint covariance (6m x 6m, POSE perturbation of
+  /// each, in the order of `handles`). Precondition: every handle exists.
+  void poseClones(const std::vector<int>& handles, std::vector<SE3>* poses, Eigen::MatrixXd* P) const;
+  int poseCloneCount() const { return static_cast<int>(clones_.size()); }
+
   CameraEstimate camera() const;
   std::vector<LandmarkEstimate> landmarks() const;
   const FrameReport& report() const { return report_; }
@@ -157,6 +169,8 @@ class MonoSlam {
   double t_ = 0.0;
   std::map<int, MapFeature> features_;  // by feature id: ordered, so every pass is deterministic
   std::set<int> retired_;               // ids deleted once: not initialised again
+  std::map<int, BlockId> clones_;       // pose clones by handle
+  int next_clone_ = 0;
   FrameReport report_;
   std::string divergence_;
   int frames_ = 0;

@@ -1,6 +1,7 @@
 #include "slam/monoslambot/monoslambot.hpp"
 
 #include <algorithm>
+#include <cassert>
 
 namespace slam {
 
@@ -17,7 +18,15 @@ EgoMotion egoMotionFromEstimates(const CameraEstimate& a, const CameraEstimate& 
 }
 
 MonoSlamBot::MonoSlamBot(const Pinhole& cam, const MonoSlamBotOptions& options, const MonoSlam::InitialCamera& init)
-    : options_(options), slam_(cam, options.slam, init), classifier_(cam, options.classifier), bank_(cam, options.trackers) {}
+    : options_(options), slam_(cam, options.slam, init), classifier_(cam, options.classifier), bank_(cam, options.trackers) {
+  if (options.correlated_rays) enableCorrelatedRays();
+}
+
+void MonoSlamBot::enableCorrelatedRays() {
+  classifier_.setPoseProvider([this](const std::vector<int>& kf, std::vector<SE3>* poses, Eigen::MatrixXd* P) {
+    slam_.poseClones(kf, poses, P);
+  });
+}
 
 void MonoSlamBot::process(const Frame& frame, const SE3* known_T_wc) {
   report_ = MonoSlamBotReport{};
@@ -61,9 +70,30 @@ void MonoSlamBot::process(const Frame& frame, const SE3* known_T_wc) {
     c.P_pose.setZero();
   }
 
+  // Keyframes for correlated rays: a pose clone each keyframe_baseline of camera travel
+  // (only while there is something to classify); the oldest unused one goes first.
+  assert(!(options_.correlated_rays && known_T_wc) && "a known camera has no pose clones: set correlated_rays false");
+  const bool correlated = options_.correlated_rays && !oracle_;
+  int keyframe = -1;
+  if (correlated && !candidates_.empty() &&
+      (keyframes_.empty() || (c.T_wc.t - last_keyframe_position_).norm() >= options_.keyframe_baseline)) {
+    while (static_cast<int>(keyframes_.size()) >= options_.max_keyframes) {
+      auto victim = keyframes_.begin();
+      for (auto it = keyframes_.begin(); it != keyframes_.end(); ++it)
+        if (!classifier_.keyframeInUse(*it)) { victim = it; break; }
+      classifier_.dropKeyframe(*victim);
+      slam_.removePoseClone(*victim);
+      keyframes_.erase(victim);
+    }
+    keyframe = slam_.addPoseClone();
+    keyframes_.push_back(keyframe);
+    last_keyframe_position_ = c.T_wc.t;
+    report_.keyframe = true;
+  }
   // Candidates, on the updated camera. A decision counts from this frame on.
   for (const FeatureMeasurement* m : candidates_) {
-    const ClassificationRecord& rec = classifier_.observe(m->id, frame.index, c.T_wc, c.P_pose, m->uv, m->sigma);
+    const ClassificationRecord& rec =
+        classifier_.observe(m->id, frame.index, c.T_wc, c.P_pose, m->uv, m->sigma, correlated ? keyframe : -1);
     if (rec.decision_frame != frame.index) continue;
     if (rec.decision == MotionClass::Moving) {
       ++report_.decided_moving;

@@ -22,6 +22,13 @@ struct MonoSlamBotOptions {
   TrackerBankOptions trackers;
   /// Take map features the consistency watch flags out of the map and classify them again.
   bool retest_inconsistent = true;
+  /// Correlated rays: the classifier's rays come from keyframes whose poses are cloned into
+  /// the map filter (MonoSlam::addPoseClone), so that the test has the joint covariance of
+  /// the poses (errors of nearby SLAM poses are nearly equal). false: each ray with its own
+  /// pose covariance as if independent (conservative; docs/classification.md measures both).
+  bool correlated_rays = true;
+  double keyframe_baseline = 0.05;  ///< camera travel between keyframes [m] (map units)
+  int max_keyframes = 16;           ///< pose clones kept; the oldest goes first
 };
 
 struct MonoSlamBotReport {
@@ -31,6 +38,7 @@ struct MonoSlamBotReport {
   int given_up = 0;            ///< ... undecided for good
   int retested = 0;            ///< map features taken out of the map for a new classification
   int to_trackers = 0;         ///< map features handed to a tracker (oracle: truth says moving now)
+  bool keyframe = false;       ///< a keyframe (pose clone) was taken in this frame
 };
 
 /// The ego-motion between two SLAM estimates a (earlier) and b: the relative motion of the
@@ -69,6 +77,7 @@ class MonoSlamBot {
   const EgoMotion& lastEgoMotion() const { return ego_; }
 
  private:
+  void enableCorrelatedRays();
   MonoSlamBotOptions options_;
   MonoSlam slam_;
   FeatureClassifier classifier_;
@@ -80,6 +89,8 @@ class MonoSlamBot {
   Mat6 pose_cov_ = Mat6::Zero();
   EgoMotion ego_;
   Frame slam_in_, moving_in_;
+  std::vector<int> keyframes_;  // pose-clone handles, oldest first
+  Vec3 last_keyframe_position_ = Vec3::Zero();
   std::vector<const FeatureMeasurement*> candidates_;
 };
 
