@@ -25,6 +25,24 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # Boost.Math (header-only): chi-square quantiles
+# OSMesa (Mesa's off-screen software rasteriser) for render/gl; libOSMesa exports the GL
+# entry points itself, so no libGL is linked (the GL headers come from libgl-dev).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_path(GL_HEADER_DIR GL/gl.h REQUIRED)
+# OpenCV: PNG files of `slambot render` (imgcodecs) and reference implementations in the
+# tests. Debian's CMake config for OpenCV comes with the whole libopencv-dev; the per-module
+# -dev packages suffice here.
+set(SLAMBOT_OPENCV_MODULES core imgproc imgcodecs calib3d)
+find_package(OpenCV QUIET COMPONENTS ${SLAMBOT_OPENCV_MODULES})
+if(NOT OpenCV_FOUND)
+  find_path(OpenCV_INCLUDE_DIRS opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+  set(OpenCV_LIBS)
+  foreach(m ${SLAMBOT_OPENCV_MODULES})
+    find_library(OPENCV_${m}_LIB opencv_${m} REQUIRED)
+    list(PREPEND OpenCV_LIBS ${OPENCV_${m}_LIB})
+  endforeach()
+endif()
 
 # Version string compiled into outputs (summary.json): project version plus the git commit
 # (and ".dirty" when tracked files differ from it), refreshed at every build by
@@ -44,7 +62,8 @@ target_link_libraries(slam PUBLIC Eigen3::Eigen)
 
 file(GLOB_RECURSE RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/render/*.cpp)
 add_library(render STATIC ${RENDER_SOURCES})
-target_link_libraries(render PUBLIC slam)
+target_link_libraries(render PUBLIC slam PRIVATE PkgConfig::OSMESA)
+target_include_directories(render PRIVATE ${GL_HEADER_DIR})
 
 file(GLOB_RECURSE SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/sim/*.cpp)
 add_library(sim STATIC ${SIM_SOURCES})
@@ -54,7 +73,8 @@ add_dependencies(sim slambot_version)
 
 file(GLOB SLAMBOT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/slambot/*.cpp)
 add_executable(slambot ${SLAMBOT_CLI_SOURCES})
-target_link_libraries(slambot PRIVATE sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(slambot PRIVATE sim CLI11::CLI11 nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_include_directories(slambot PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(slambot PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 enable_testing()

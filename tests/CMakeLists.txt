@@ -1,14 +1,7 @@
 # One Catch2 (v2) binary with every test; ctest gets one entry per test case.
 find_package(Catch2 2 REQUIRED)
-# OpenCV only as a reference implementation (cv::projectPoints). Debian's CMake config for
-# OpenCV comes with the whole libopencv-dev; the per-module -dev packages suffice here.
-find_package(OpenCV QUIET COMPONENTS core calib3d)
-if(NOT OpenCV_FOUND)
-  find_path(OpenCV_INCLUDE_DIRS opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-  find_library(OPENCV_CORE_LIB opencv_core REQUIRED)
-  find_library(OPENCV_CALIB3D_LIB opencv_calib3d REQUIRED)
-  set(OpenCV_LIBS ${OPENCV_CALIB3D_LIB} ${OPENCV_CORE_LIB})
-endif()
+# OpenCV (found in the top-level CMakeLists) only as a reference implementation:
+# cv::projectPoints, the chessboard corner finder, PNG reading.
 include(Catch)
 
 file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
