@@ -1,0 +1,188 @@
+// `slambot render`: the scenario's frames as images from the off-screen renderer: colour
+// (8-bit RGB PNG), depth (16-bit PNG in millimetres) and surface ids (16-bit PNG), with
+// render.json describing the camera, the encodings and each frame's camera pose
+// (docs/rendering.md). Written into a staging folder, renamed when complete.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli_common.hpp"
+#include "render/gl/gl_renderer.hpp"
+#include "sim/eval/trajectory.hpp"
+#include "sim/output_dir.hpp"
+#include "sim/scenario_loader.hpp"
+#include "sim/simulate_output.hpp"
+#include "sim/simulation.hpp"
+#include "slam/geometry/quaternion.hpp"
+
+namespace {
+
+struct RenderArgs {
+  std::string file, out, frames;
+  std::vector<std::string> overrides;
+  long long seed = -1;
+  bool force = false;
+};
+
+// "A:B" -> [A, B) within [0, count]; false with a message otherwise.
+bool parseFrames(const std::string& text, int count, int* first, int* end, std::string* error) {
+  const auto colon = text.find(':');
+  auto number = [](const std::string& s, long* v) {
+    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 9) return false;
+    *v = std::stol(s);
+    return true;
+  };
+  long a = 0, b = 0;
+  if (colon == std::string::npos || !number(text.substr(0, colon), &a) || !number(text.substr(colon + 1), &b)) {
+    *error = "--frames '" + text + "': expected A:B, two frame numbers (first, one past the last)";
+    return false;
+  }
+  if (a >= b || b > count) {
+    *error = "--frames '" + text + "': need 0 <= A < B <= " + std::to_string(count) +
+             " (the scenario has " + std::to_string(count) + " frames)";
+    return false;
+  }
+  *first = static_cast<int>(a);
+  *end = static_cast<int>(b);
+  return true;
+}
+
+void writePng(const std::string& path, const cv::Mat& image) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, image);
+  } catch (const cv::Exception& e) {
+    throw sim::OutputError("cannot write " + path + ": " + e.what());
+  }
+  if (!ok) throw sim::OutputError("cannot write " + path);
+}
+
+std::string frameName(const char* prefix, int index) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s_%06d.png", prefix, index);
+  return buf;
+}
+
+// Depth in millimetres along the optical axis, rounded; 0 where nothing is seen; surfaces
+// farther than 65.535 m saturate at 65535.
+cv::Mat depthMillimetres(const render::RenderedImage& img) {
+  cv::Mat d(img.height, img.width, CV_16UC1);
+  for (int v = 0; v < img.height; ++v) {
+    std::uint16_t* row = d.ptr<std::uint16_t>(v);
+    for (int u = 0; u < img.width; ++u) {
+      const double z = img.depth_m[img.index(u, v)];
+      row[u] = std::isfinite(z) ? static_cast<std::uint16_t>(std::clamp(std::lround(z * 1000.0), 1L, 65535L)) : 0;
+    }
+  }
+  return d;
+}
+
+nlohmann::json surfaceTable(const sim::Scenario& s) {
+  nlohmann::json t = nlohmann::json::array();
+  t.push_back({{"id", render::kGroundSurface}, {"kind", "ground"}, {"name", "ground"}});
+  int i = 0;
+  for (const sim::WallConfig& w : s.world.walls)
+    t.push_back({{"id", render::staticSurface(i++)}, {"kind", "wall"}, {"name", w.name}});
+  for (const sim::ObstacleConfig& o : s.world.obstacles)
+    t.push_back({{"id", render::staticSurface(i++)}, {"kind", "obstacle"}, {"name", o.name}});
+  for (std::size_t k = 0; k < s.world.objects.size(); ++k)
+    t.push_back({{"id", render::objectSurface(static_cast<int>(k))},
+                 {"kind", "object"},
+                 {"name", s.world.objects[k].name},
+                 {"object", k}});
+  return t;
+}
+
+int runRender(const RenderArgs& a) {
+  sim::Scenario s;
+  if (!cli::loadOrReport(a.file, a.overrides, &s)) return cli::kExitBadInput;
+  if (a.seed >= 0) s.seed = static_cast<std::uint64_t>(a.seed);
+  int first = 0, end = s.frameCount();
+  if (!a.frames.empty()) {
+    std::string error;
+    if (!parseFrames(a.frames, s.frameCount(), &first, &end, &error)) {
+      std::cerr << "slambot render: " << error << "\n";
+      return cli::kExitBadInput;
+    }
+  }
+  try {
+    sim::StagedDirectory dir(a.out, a.force);
+    sim::Simulation run(s, 0);
+    render::GlRendererOptions ro;
+    ro.texture_seed = s.seed;
+    render::GlRenderer renderer(s.camera.intrinsics, run.world().staticSolids(), ro);
+    render::RenderedImage img;
+    nlohmann::json frames = nlohmann::json::array();
+    cli::Progress progress("render " + s.name + ": frame");
+    while (run.nextIndex() < end) {
+      const sim::SimFrame& f = run.step();
+      if (f.index < first) continue;
+      renderer.render(run.world().scene(s.camera.intrinsics, f.camera.T_wc), &img);
+      cv::Mat rgb(img.height, img.width, CV_8UC3, img.rgb.data()), bgr;
+      cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+      writePng(dir.file(frameName("frame", f.index)), bgr);
+      writePng(dir.file(frameName("depth", f.index)), depthMillimetres(img));
+      writePng(dir.file(frameName("id", f.index)), cv::Mat(img.height, img.width, CV_16UC1, img.id.data()));
+      const Eigen::Vector4d q = slam::toTumOrder(slam::rotationToQuat(f.camera.T_wc.R));
+      const Eigen::Vector3d& t = f.camera.T_wc.t;
+      frames.push_back({{"index", f.index},
+                        {"t", f.t},
+                        {"colour", frameName("frame", f.index)},
+                        {"depth", frameName("depth", f.index)},
+                        {"id", frameName("id", f.index)},
+                        {"T_wc", {{"t", {t.x(), t.y(), t.z()}}, {"q_xyzw", {q[0], q[1], q[2], q[3]}}}}});
+      progress(f.index + 1 - first, end - first);
+    }
+    const slam::Pinhole& c = s.camera.intrinsics;
+    nlohmann::json j;
+    j["scenario"] = s.name;
+    j["scenario_hash"] = sim::scenarioHash(s);
+    j["seed"] = s.seed;
+    j["version"] = sim::versionString();
+    j["renderer"] = renderer.glDescription();
+    j["camera"] = {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"width", c.width}, {"height", c.height},
+                   {"pixel_centres", "integer: pixel (0, 0) covers [-0.5, 0.5) x [-0.5, 0.5), v down"}};
+    j["clip_m"] = {{"near", ro.near_m}, {"far", ro.far_m}};
+    j["colour_png"] = "8-bit RGB";
+    j["depth_png"] = {{"unit", "mm"},
+                      {"quantity", "depth along the optical axis (camera z), rounded to 1 mm"},
+                      {"zero", "no surface"},
+                      {"saturates_at", 65535}};
+    j["id_png"] = {{"encoding", "16-bit surface id: 0 background, 1 ground, 2 + i static solid i (walls then "
+                                "obstacles), 32768 + k moving object k"},
+                   {"surfaces", surfaceTable(s)}};
+    j["frames"] = {{"first", first}, {"end", end}, {"list", frames}};
+    sim::writeFileAtomic(dir.file("render.json"), j.dump(2) + "\n");
+    dir.commit();
+    std::printf("scenario      %s (hash %s, seed %llu)\n", s.name.c_str(), sim::scenarioHash(s).c_str(),
+                static_cast<unsigned long long>(s.seed));
+    std::printf("rendered      frames %d to %d (%d) at %d x %d with %s\n", first, end - 1, end - first, c.width,
+                c.height, renderer.glDescription().c_str());
+    std::printf("written       %s/\n", a.out.c_str());
+  } catch (const sim::OutputError& e) {
+    std::cerr << "slambot render: " << e.what() << "\n";
+    return cli::kExitFailure;
+  } catch (const std::runtime_error& e) {
+    // OSMesa or GL failures: nothing is left at the target (the staging folder is removed).
+    std::cerr << "slambot render: " << e.what() << "\n";
+    return cli::kExitFailure;
+  }
+  return cli::kExitOk;
+}
+
+const cli::RegisterCommand kRender(25, [](CLI::App& app) -> std::function<int()> {
+  auto a = std::make_shared<RenderArgs>();
+  CLI::App* c = app.add_subcommand("render", "Render a scenario's frames: colour, depth and surface-id PNGs");
+  c->add_option("scenario", a->file, "Scenario YAML file")->required();
+  c->add_option("--out", a->out, "Output folder (must not exist unless --force)")->required();
+  c->add_option("--frames", a->frames, "Frames A:B to render, A included, B not (default: all)");
+  c->add_option("--seed", a->seed, "Seed replacing the scenario's seed")->check(CLI::NonNegativeNumber);
+  c->add_option("--set", a->overrides, "Override a value: key.path=value (repeatable)");
+  c->add_flag("--force", a->force, "Replace an existing output folder once the new one is complete");
+  return [a, c]() { return *c ? runRender(*a) : -1; };
+});
+
+}  // namespace
