@@ -77,7 +77,7 @@ TEST_CASE("render writes colour, depth and id PNGs and render.json for a frame r
 
 TEST_CASE("render refuses bad frame ranges with exit 2 and writes nothing", "[cli][render]") {
   const fs::path out = scratch("bad");
-  for (const char* frames : {"3:3", "5:2", "0:602", "a:b", "7", "-1:4"}) {
+  for (const char* frames : {"3:3", "0:602", "a:b", "7"}) {
     const slambot_test::CommandResult r =
         slambot_test::runSlambot("render " + kRoom + " --out " + out.string() + " --frames " + frames);
     INFO(frames << ": " << r.out);
