@@ -366,23 +366,25 @@ void GlRenderer::render(const Scene& scene, RenderedImage* out, const RenderPass
   } else {
     out->rgb.clear();
   }
-  if (passes.id) {
+  // The id draw also gives the depth when there is no colour pass.
+  if (passes.id || (passes.depth && !passes.colour)) {
     glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
     glClearDepth(1.0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     draw(scene, true);
-    readback_.resize(n * 4);
-    glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, readback_.data());
-    out->id.resize(n);
-    for (int j = 0; j < H; ++j) {
-      const std::uint8_t* src = &readback_[static_cast<std::size_t>(H - 1 - j) * W * 4];
-      std::uint16_t* dst = &out->id[static_cast<std::size_t>(j) * W];
-      for (int i = 0; i < W; ++i) dst[i] = static_cast<std::uint16_t>(src[4 * i] | (src[4 * i + 1] << 8));
+    if (passes.id) {
+      readback_.resize(n * 4);
+      glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, readback_.data());
+      out->id.resize(n);
+      for (int j = 0; j < H; ++j) {
+        const std::uint8_t* src = &readback_[static_cast<std::size_t>(H - 1 - j) * W * 4];
+        std::uint16_t* dst = &out->id[static_cast<std::size_t>(j) * W];
+        for (int i = 0; i < W; ++i) dst[i] = static_cast<std::uint16_t>(src[4 * i] | (src[4 * i + 1] << 8));
+      }
     }
     if (passes.depth && !passes.colour) readDepth();
-  } else {
-    out->id.clear();
   }
+  if (!passes.id) out->id.clear();
   if (!passes.depth) out->depth_m.clear();
   throwOnGlError("GlRenderer::render");
 }

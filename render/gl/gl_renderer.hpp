@@ -75,7 +75,7 @@ struct GlRendererOptions {
 /// Which buffers render() fills.
 struct RenderPasses {
   bool colour = true;                 ///< RenderedImage::rgb
-  bool depth = true;                  ///< RenderedImage::depth_m (from the colour pass, or the id pass without colour)
+  bool depth = true;                  ///< RenderedImage::depth_m (read after the colour pass, else after the id draw)
   bool id = true;                     ///< RenderedImage::id (a second draw, flat ids)
 };
 

@@ -393,3 +393,22 @@ TEST_CASE("pixelTruth gives the world point and surface at a sub-pixel position"
   CHECK_FALSE(render::pixelTruth(img, sc.camera, sc.T_wc, Eigen::Vector2d(-0.6, 10.0), &p, &id));
   CHECK(id == 7);
 }
+
+TEST_CASE("each pass alone gives the same buffer as all passes together", "[render][unit]") {
+  RoomCorner room;
+  render::GlRenderer r(room.scene.camera, room.statics);
+  const render::RenderedImage all = r.render(room.scene);
+  const render::RenderedImage colour = r.render(room.scene, {true, false, false});
+  const render::RenderedImage depth = r.render(room.scene, {false, true, false});
+  const render::RenderedImage id = r.render(room.scene, {false, false, true});
+  CHECK(colour.rgb == all.rgb);
+  CHECK(colour.depth_m.empty());
+  CHECK(colour.id.empty());
+  REQUIRE(depth.depth_m.size() == all.depth_m.size());
+  CHECK(std::memcmp(depth.depth_m.data(), all.depth_m.data(), all.depth_m.size() * sizeof(float)) == 0);
+  CHECK(depth.rgb.empty());
+  CHECK(id.id == all.id);
+  render::Scene wrong = room.scene;
+  wrong.camera.width = 320;
+  CHECK_THROWS_AS(r.render(wrong), std::invalid_argument);
+}

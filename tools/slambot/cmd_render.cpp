@@ -2,6 +2,7 @@
 // (8-bit RGB PNG), depth (16-bit PNG in millimetres) and surface ids (16-bit PNG), with
 // render.json describing the camera, the encodings and each frame's camera pose
 // (docs/rendering.md). Written into a staging folder, renamed when complete.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
