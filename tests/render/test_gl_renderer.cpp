@@ -2,6 +2,7 @@
 // end through a rendered chessboard found by OpenCV), metric depth, the id pass, determinism
 // and the pixel truth lookup. Headless: OSMesa needs no display.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -11,6 +12,8 @@
 #include <vector>
 
 #include "render/gl/gl_renderer.hpp"
+#include "sim/scenario_loader.hpp"
+#include "sim/simulation.hpp"
 #include "slam/geometry/so3.hpp"
 
 namespace {
@@ -411,4 +414,47 @@ TEST_CASE("each pass alone gives the same buffer as all passes together", "[rend
   render::Scene wrong = room.scene;
   wrong.camera.width = 320;
   CHECK_THROWS_AS(r.render(wrong), std::invalid_argument);
+}
+
+// The two sensors agree: every point the projection sensor measures in a room_walkers frame
+// is, at its noise-free pixel, on the rendered surface it belongs to. Measured at frames 150
+// and 450: 69 and 45 points, all on their own object; median position error 5e-6 and 1e-5
+// of the depth; one point (frame 450) off by 0.3 of its depth: it lies on a silhouette and
+// the nearest pixel shows the wall behind it.
+TEST_CASE("pixelTruth at the projection sensor's pixels finds the scene's points", "[render][scenario]") {
+  sim::LoadResult lr = sim::loadScenarioFile(std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/room_walkers.yaml");
+  REQUIRE(lr.ok());
+  const sim::Scenario& s = *lr.scenario;
+  sim::Simulation run(s, 0);
+  render::GlRendererOptions o;
+  o.texture_seed = s.seed;
+  render::GlRenderer r(s.camera.intrinsics, run.world().staticSolids(), o);
+  for (int frame : {150, 450}) {
+    while (run.nextIndex() < frame) run.step();
+    const sim::SimFrame& f = run.step();
+    const render::Scene sc = run.world().scene(s.camera.intrinsics, f.camera.T_wc);
+    const render::RenderedImage img = r.render(sc);
+    std::map<int, Eigen::Vector3d> p_true;
+    for (const render::ScenePoint& p : sc.points) p_true[p.id] = p.p_w;
+    int checked = 0, wrong_object = 0, far = 0;
+    std::vector<double> rel;
+    for (const render::MeasurementTruth& m : f.truth.measurements) {
+      if (m.outlier) continue;
+      Eigen::Vector3d p_w;
+      int id = -1;
+      REQUIRE(render::pixelTruth(img, sc.camera, sc.T_wc, m.uv_true, &p_w, &id));
+      ++checked;
+      wrong_object += render::surfaceObject(static_cast<std::uint16_t>(id)) != m.object;
+      const double e = (p_w - p_true.at(m.id)).norm() / m.depth;
+      rel.push_back(e);
+      far += e > 1e-3;
+    }
+    std::sort(rel.begin(), rel.end());
+    INFO("frame " << frame << ": " << checked << " points, " << wrong_object << " with another object, " << far
+                  << " off by more than 1e-3 of the depth, median " << rel[rel.size() / 2] << ", largest " << rel.back());
+    CHECK(checked > 30);
+    CHECK(wrong_object <= checked / 20);
+    CHECK(far <= checked / 20);
+    CHECK(rel[rel.size() / 2] < 1e-4);
+  }
 }
