@@ -8,8 +8,6 @@ namespace render {
 
 namespace {
 
-bool isPowerOfTwo(int n) { return n > 0 && (n & (n - 1)) == 0; }
-
 std::uint8_t toByte(double v) { return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); }
 
 }  // namespace
@@ -21,7 +19,7 @@ int nextPowerOfTwo(int n) {
 }
 
 SurfaceTexture cornerPattern(int width, int height, slam::Rng& rng, const PatternOptions& o) {
-  assert(isPowerOfTwo(width) && isPowerOfTwo(height));
+  assert(width > 0 && height > 0 && (width & (width - 1)) == 0 && (height & (height - 1)) == 0);
   assert(o.min_size >= 1 && o.max_size >= o.min_size);
   // Work in grey first, tint at the end: the tint is one factor per channel for the surface.
   std::vector<double> grey(static_cast<std::size_t>(width) * height, 0.5);
