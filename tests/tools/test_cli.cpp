@@ -28,7 +28,8 @@ const std::string kScenarios = std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/";
 }  // namespace
 
 TEST_CASE("validate accepts every shipped scenario", "[cli][scenario]") {
-  for (const char* f : {"room_static.yaml", "room_walkers.yaml", "handshake.yaml", "straight.yaml", "bounce.yaml"}) {
+  for (const char* f : {"room_static.yaml", "room_walkers.yaml", "handshake.yaml", "straight.yaml", "bounce.yaml",
+                        "blind_spot.yaml", "start_moving.yaml", "wall_translate.yaml"}) {
     const Result r = run("validate " + kScenarios + f);
     INFO(r.out);
     CHECK(r.code == 0);
@@ -88,6 +89,30 @@ TEST_CASE("simulate writes its files, refuses to overwrite without --force, --se
   std::ifstream s(out / "summary.json");
   std::string all((std::istreambuf_iterator<char>(s)), std::istreambuf_iterator<char>());
   CHECK(all.find("\"seed\": 99") != std::string::npos);
+  fs::remove_all(out);
+}
+
+TEST_CASE("monoslambot runs write classification.csv and the batch pools it", "[cli][scenario]") {
+  const fs::path out = scratch("classify");
+  Result r = run("mc " + kScenarios + "blind_spot.yaml --runs 2 --jobs 2 --out " + out.string() + " --set duration=4");
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  for (const char* run_dir : {"run_0000", "run_0001"}) {
+    std::ifstream c(out / "runs" / run_dir / "classification.csv");
+    std::string header;
+    REQUIRE(std::getline(c, header));
+    CHECK(header.rfind("id,attempt,object,truth,truth_speed,", 0) == 0);
+    std::string row;
+    CHECK(std::getline(c, row));  // at least one classification
+  }
+  std::ifstream s(out / "mc_summary.json");
+  std::string all((std::istreambuf_iterator<char>(s)), std::istreambuf_iterator<char>());
+  CHECK(all.find("\"classification\"") != std::string::npos);
+  CHECK(all.find("\"false_alarm\"") != std::string::npos);
+  // A classifier section with estimator type bot is an error naming the key.
+  r = run("validate " + kScenarios + "handshake.yaml --set estimator.classifier={alpha: 0.01}");
+  CHECK(r.code == 2);
+  CHECK(r.out.find("estimator.classifier") != std::string::npos);
   fs::remove_all(out);
 }
 
