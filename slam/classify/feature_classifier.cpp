@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "slam/geometry/epipolar.hpp"
+#include "slam/geometry/so3.hpp"
 #include "slam/geometry/ray_bundle.hpp"
 #include "slam/geometry/viewing_ray.hpp"
 #include "slam/util/chi_square.hpp"
@@ -20,6 +21,34 @@ const char* motionClassName(MotionClass c) {
   }
   return "undecided";
 }
+
+namespace {
+
+// The epipolar statistic e^2 / var(e) of two observations, with the joint covariance P (12 x
+// 12, POSE perturbations of both poses) and the pixels' noise. var(e) has the first-order
+// terms and the bilinear pixel term: e = d2 . ((t1 - t2) x d1) is bilinear in the two pixels'
+// noise, and near the epipole, where the first-order terms vanish, n2^T M n1 with
+// M = (R2 K^-1 S)^T [t1 - t2]x (R1 K^-1 S), S = [I ; 0], adds s1^2 s2^2 |M|_F^2.
+// Without it the test alarms too often (measured 0.064 for alpha 0.05, static room).
+bool epipolarStatistic(const Pinhole& cam, const SE3& T1, const Eigen::Vector2d& uv1, double s1, const SE3& T2,
+                       const Eigen::Vector2d& uv2, double s2, const Eigen::Matrix<double, 12, 12>& P, double* T) {
+  Eigen::Matrix<double, 1, 6> J1, J2;
+  Eigen::Matrix<double, 1, 2> Ju1, Ju2;
+  const double e = epipolarResidual(cam, T1, uv1, T2, uv2, &J1, &Ju1, &J2, &Ju2);
+  Eigen::Matrix<double, 1, 12> J;
+  J << J1, J2;
+  Eigen::Matrix<double, 3, 2> KS = Eigen::Matrix<double, 3, 2>::Zero();
+  KS(0, 0) = 1.0 / cam.fx;
+  KS(1, 1) = 1.0 / cam.fy;
+  const Eigen::Matrix2d M = (T2.R * KS).transpose() * hat(Vec3(T1.t - T2.t)) * (T1.R * KS);
+  const double var = (J * P * J.transpose())(0, 0) + s1 * s1 * Ju1.squaredNorm() + s2 * s2 * Ju2.squaredNorm() +
+                     s1 * s1 * s2 * s2 * M.squaredNorm();
+  if (!(var > 0.0) || !std::isfinite(var)) return false;
+  *T = e * e / var;
+  return true;
+}
+
+}  // namespace
 
 FeatureClassifier::FeatureClassifier(const Pinhole& cam, const ClassifierOptions& options)
     : cam_(cam), options_(options) {
@@ -50,12 +79,21 @@ const ClassificationRecord& FeatureClassifier::observe(int id, int frame, const 
   r.uv = uv;
   r.sigma = sigma;
   r.d_w = (T_wc.R * backProject(cam_, uv)).normalized();
-  // A ray is kept once it has turned by the parallax threshold from the last kept one: the
-  // angle between the rays of a static point is its triangulation angle.
+  // A ray is due once it has turned by the parallax threshold from the last kept one (the
+  // angle between the rays of a static point is its triangulation angle) and the camera has
+  // travelled min_baseline. The observation that makes it due is not kept but the next one
+  // is: the crossing selects a pixel whose noise happens to widen the angle, including noise
+  // across the epipolar line, which is what the tests measure (kept at the crossing, the
+  // epipolar test alarmed at 0.063 for alpha 0.05).
   const bool at_keyframe = !provider_ || keyframe >= 0;
-  const bool keep = at_keyframe && (c.rays.empty() || (r.d_w.dot(c.rays.back().d_w) <= cos_parallax_ &&
-                                                       (T_wc.t - c.rays.back().T_wc.t).norm() >= options_.min_baseline));
+  if (!c.rays.empty() && !c.ray_due)
+    c.ray_due = r.d_w.dot(c.rays.back().d_w) <= cos_parallax_ &&
+                (T_wc.t - c.rays.back().T_wc.t).norm() >= options_.min_baseline;
+  if (c.ray_due && c.due_frame < 0) c.due_frame = frame;
+  const bool keep = at_keyframe && (c.rays.empty() || (c.ray_due && c.due_frame < frame));
   if (keep) {
+    c.ray_due = false;
+    c.due_frame = -1;
     if (!provider_) r.line = viewingRay(cam_, T_wc, P_pose, uv, sigma);
     c.rays.push_back(r);
     c.rec.rays = static_cast<int>(c.rays.size());
@@ -76,14 +114,17 @@ void FeatureClassifier::decide(Candidate* c, int frame) {
   if (options_.method == ClassifierOptions::Method::Epipolar) {
     const KeptRay& a = c->rays.front();
     const KeptRay& b = c->rays.back();
-    const EpipolarTest e = epipolarTest(cam_, a.T_wc, a.P_pose, a.uv, b.T_wc, b.P_pose, b.uv, b.sigma);
-    if (!e.ok) {
+    Eigen::Matrix<double, 12, 12> P = Eigen::Matrix<double, 12, 12>::Zero();
+    P.topLeftCorner<6, 6>() = a.P_pose;
+    P.bottomRightCorner<6, 6>() = b.P_pose;
+    double T = NAN;
+    if (!epipolarStatistic(cam_, a.T_wc, a.uv, a.sigma, b.T_wc, b.uv, b.sigma, P, &T)) {
       rec.reason = "conditioning";
       c->rays.pop_back();
       rec.rays = static_cast<int>(c->rays.size());
       return;
     }
-    rec.T = e.T;
+    rec.T = T;
     rec.dof = 1;
   } else {
     std::vector<UncertainLine> lines;
@@ -155,14 +196,11 @@ void FeatureClassifier::decideCorrelated(Candidate* c, int frame) {
   if (options_.method == ClassifierOptions::Method::Epipolar) {
     const KeptRay& a = c->rays.front();
     const KeptRay& b = c->rays.back();
-    Eigen::Matrix<double, 1, 6> J1, J2;
-    Eigen::Matrix<double, 1, 2> Ju1, Ju2;
-    const double e = epipolarResidual(cam_, poses.front(), a.uv, poses.back(), b.uv, &J1, &Ju1, &J2, &Ju2);
-    Eigen::Matrix<double, 1, 12> J;
-    J << J1, J2;
-    const double var = (J * P * J.transpose())(0, 0) + a.sigma * a.sigma * Ju1.squaredNorm() + b.sigma * b.sigma * Ju2.squaredNorm();
-    if (!(var > 0.0) || !std::isfinite(var)) return waitForParallax();
-    rec.T = e * e / var;
+    double T = NAN;
+    if (!epipolarStatistic(cam_, poses.front(), a.uv, a.sigma, poses.back(), b.uv, b.sigma,
+                           Eigen::Matrix<double, 12, 12>(P), &T))
+      return waitForParallax();
+    rec.T = T;
     rec.dof = 1;
     finish(c, frame, poses, nullptr);
     return;

@@ -119,6 +119,8 @@ class FeatureClassifier {
   struct Candidate {
     ClassificationRecord rec;
     std::vector<KeptRay> rays;
+    bool ray_due = false;  // the threshold was crossed: keep the next observation
+    int due_frame = -1;    // frame of the crossing
   };
   void decide(Candidate* c, int frame);
   void decideCorrelated(Candidate* c, int frame);

@@ -51,9 +51,9 @@ long long staticDecided(const sim::ClassificationCounts& c) { return c.n[0][0] +
 TEST_CASE("static room: the classifier's false-alarm rate is alpha", "[classify][scenario][statistical]") {
   // scenarios/room_static.yaml cut to 10 s, 10 runs (seed 1), alpha 0.05, first
   // classifications of every feature. Test size 0.001: alpha must lie in the exact 99.9%
-  // interval of the alarm rate. Measured with 40 runs of 20 s: known camera 0.0548 (302 of
-  // 5510), SLAM camera with correlated rays 0.0589 (318 of 5397), the same rays treated as
-  // independent 0.0330 (182 of 5507, conservative).
+  // interval of the alarm rate. Measured with 40 runs of 20 s: known camera 0.0527 (288 of
+  // 5464), SLAM camera with correlated rays 0.0592 (318 of 5373), the same rays treated as
+  // independent 0.0324 (177 of 5467, conservative).
   const std::vector<std::string> base = {"duration=10", "estimator.type=monoslambot", "estimator.classifier={alpha: 0.05}"};
   auto with = [&](std::vector<std::string> extra) {
     std::vector<std::string> o = base;
