@@ -102,7 +102,7 @@ TEST_CASE("blind spot: a companion walking alongside the camera looks static to 
   // scenarios/blind_spot.yaml, run 0: the companion (object 0) moves at half the camera's
   // speed beside it, so its rays all pass through one point; the crosser (object 1) does not.
   // Measured: companion 16 of 16 static with either test; crosser 20 of 20 moving with the
-  // ray bundle, 17 of 20 with the epipolar test.
+  // ray bundle, 19 of 20 with the epipolar test.
   for (const char* method : {"ray_bundle", "epipolar"}) {
     const sim::Scenario s = load("blind_spot.yaml", {std::string("estimator.classifier={alpha: 0.01, min_parallax_deg: 2.0, "
                                                                  "max_frames: 200, method: ") + method + "}"});
@@ -119,7 +119,7 @@ TEST_CASE("blind spot: a companion walking alongside the camera looks static to 
     CHECK(by_object[0][1] <= 1);
     CHECK(by_object[1][1] >= 10);
     // The crosser's features near the camera's height move inside their (nearly horizontal)
-    // epipolar planes: two views miss some of them (measured 3 of 20), three rays none.
+    // epipolar planes: two views miss some of them (measured 1 of 20), three rays none.
     if (std::string(method) == "ray_bundle") CHECK(by_object[1][0] == 0);
     else CHECK(by_object[1][0] <= 5);
   }
@@ -128,9 +128,9 @@ TEST_CASE("blind spot: a companion walking alongside the camera looks static to 
 TEST_CASE("an object that starts to move leaves the map for trackers", "[classify][scenario]") {
   // scenarios/start_moving.yaml, 4 runs (seed 4): the cart stands still for 8 s, its features
   // are classified static and mapped; when it rolls, the consistency watch takes them out of
-  // the map and the classifier calls them moving. Measured with 10 runs: 153 first
-  // classifications static, 68 re-tests (45 moving, 23 undecided, none static), no cart
-  // feature in any final map, camera ANEES in band 0.87.
+  // the map and the classifier calls them moving. Measured with 10 runs: 156 first
+  // classifications static, 65 re-tests (42 moving, 23 undecided, none static), one cart
+  // feature in a final map, camera ANEES in band 0.92.
   const Batch b = runBatch(load("start_moving.yaml", {}), 4, true);
   int first_static = 0, retests = 0, retest_moving = 0, retest_static = 0, mapped_cart = 0;
   for (const sim::RunResult& r : b.results) {
