@@ -30,10 +30,10 @@ find_package(Boost 1.74 REQUIRED)  # Boost.Math (header-only): chi-square quanti
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_path(GL_HEADER_DIR GL/gl.h REQUIRED)
-# OpenCV: PNG files of `slambot render` (imgcodecs) and reference implementations in the
-# tests. Debian's CMake config for OpenCV comes with the whole libopencv-dev; the per-module
+# OpenCV: the image front end slam/frontend (imgproc, video), PNG files of `slambot render`
+# (imgcodecs) and reference implementations in the tests. Debian's CMake config for OpenCV comes with the whole libopencv-dev; the per-module
 # -dev packages suffice here.
-set(SLAMBOT_OPENCV_MODULES core imgproc imgcodecs calib3d)
+set(SLAMBOT_OPENCV_MODULES core imgproc imgcodecs calib3d video)
 find_package(OpenCV QUIET COMPONENTS ${SLAMBOT_OPENCV_MODULES})
 if(NOT OpenCV_FOUND)
   find_path(OpenCV_INCLUDE_DIRS opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
@@ -56,10 +56,16 @@ add_custom_target(slambot_version ALL
 
 # One library per folder; the link lines enforce slam <- render <- sim <- tools.
 file(GLOB_RECURSE SLAM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/slam/*.cpp)
+list(FILTER SLAM_SOURCES EXCLUDE REGEX "/slam/frontend/")
 add_library(slam STATIC ${SLAM_SOURCES})
 target_include_directories(slam PUBLIC ${CMAKE_SOURCE_DIR})
 # Boost.Math (header-only) for chi-square quantiles; otherwise Eigen only.
 target_link_libraries(slam PUBLIC Eigen3::Eigen PRIVATE Boost::headers)
+# The image front end, the one part of slam/ that uses OpenCV (privately: its header is Eigen only).
+file(GLOB SLAM_FRONTEND_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/slam/frontend/*.cpp)
+add_library(slam_frontend STATIC ${SLAM_FRONTEND_SOURCES})
+target_link_libraries(slam_frontend PUBLIC slam PRIVATE ${OpenCV_LIBS})
+target_include_directories(slam_frontend PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 file(GLOB_RECURSE RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/render/*.cpp)
 add_library(render STATIC ${RENDER_SOURCES})
