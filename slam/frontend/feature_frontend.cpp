@@ -158,7 +158,10 @@ Frame FrontEnd::track(const GrayImage& img, int frame_index, double t, const std
         S = it->second->S;
         if (options_.warp_template && !nearIdentity(it->second->A)) {
           // Template pixel d (from its centre) shows the first image at A^-1 d.
-          const Eigen::Matrix2d Ai = it->second->A.inverse();  // a 2 x 2 warp, not a covariance
+          const Eigen::Matrix2d& A = it->second->A;  // a 2 x 2 warp (not a covariance): adjugate / det
+          Eigen::Matrix2d Ai;
+          Ai << A(1, 1), -A(0, 1), -A(1, 0), A(0, 0);
+          Ai /= A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0);
           const cv::Mat& ctx = impl_->contexts.at(f.id);
           const double cc = 0.5 * (ctx.cols - 1);
           const Eigen::Vector2d off = Eigen::Vector2d::Constant(cc) - Ai * Eigen::Vector2d::Constant(h);
@@ -251,7 +254,8 @@ std::vector<FeatureMeasurement> FrontEnd::detectNew(const GrayImage& img, int fr
     }
   if (free_cells == 0) return out;
   std::vector<cv::Point2f> corners;
-  cv::goodFeaturesToTrack(cur, corners, 4 * free_cells * options_.max_new_per_cell, options_.quality_level,
+  // No cap on the count (0): a cap would fill the first rows of cells with tied corners.
+  cv::goodFeaturesToTrack(cur, corners, 0, options_.quality_level,
                           options_.min_distance_px, mask, options_.block_size);
   const int h = options_.patch_size / 2;
   const double d2 = options_.min_distance_px * options_.min_distance_px;
