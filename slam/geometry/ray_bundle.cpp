@@ -1,8 +1,10 @@
-// ML intersection of uncertain rays; derivation in docs/projective.md.
+// ML intersection of uncertain rays, independent or jointly correlated; derivation in
+// docs/projective.md and docs/classification.md (section 3).
 #include "slam/geometry/ray_bundle.hpp"
 
 #include <algorithm>
 #include <cassert>
+#include <functional>
 
 namespace slam {
 
@@ -26,6 +28,86 @@ bool rayTerm(const UncertainLine& ray, const Vec3& p, RayTerm* out) {
   return truncatedPseudoInverse(S, 2, &out->W);
 }
 
+// Linear start from unit-norm rays: minimise sum_i |(I - u_i u_i^T)(p - c_i)|^2, c_i =
+// Lh x L0 / |Lh|^2 the point of ray i closest to the origin. Only numerically parallel rays
+// fail here; a weak but finite intersection is judged by the condition of the weighted
+// normal matrix in gaussNewton.
+bool linearStart(const std::vector<Vec6>& L, Vec3* p, std::string* reason) {
+  Mat3 A = Mat3::Zero();
+  Vec3 b = Vec3::Zero();
+  for (std::size_t i = 0; i < L.size(); ++i) {
+    const Vec3 Lh = L[i].head<3>();
+    const Vec3 L0 = L[i].tail<3>();
+    if (!(Lh.norm() > 1e-9)) {
+      *reason = "no finite intersection (ray " + std::to_string(i) + " lies at infinity)";
+      return false;
+    }
+    const Vec3 u = Lh.normalized();
+    const Mat3 Pu = Mat3::Identity() - u * u.transpose();
+    A += Pu;
+    b += Pu * (Lh.cross(L0) / Lh.squaredNorm());
+  }
+  const Eigen::SelfAdjointEigenSolver<Mat3> es0(A);
+  if (!(es0.eigenvalues()(0) > 1e-14 * es0.eigenvalues()(2))) {
+    *reason = "no finite intersection (rays parallel)";
+    return false;
+  }
+  *p = A.ldlt().solve(b);
+  return true;
+}
+
+// linearise(p, &N, &g, &T): the normal matrix, gradient and statistic at p, false (with
+// res->reason set) if the weights cannot be formed.
+using Linearise = std::function<bool(const Vec3&, Mat3*, Vec3*, double*)>;
+
+// Gauss-Newton with the weights held at the current iterate (they depend on p through
+// J_d_L = -Π(X)^T D), re-evaluated each iteration; then the figures at the final point.
+void gaussNewton(Vec3 p, const RayBundleOptions& o, const Linearise& linearise, RayBundleResult* res) {
+  Mat3 N;
+  Vec3 g;
+  double T = NAN;
+  bool converged = false;
+  for (int it = 0; it < o.max_iterations; ++it) {
+    if (!linearise(p, &N, &g, &T)) return;
+    const Eigen::LDLT<Mat3> ldlt(N);
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) {
+      res->reason = "singular normal matrix";
+      return;
+    }
+    const Vec3 step = -ldlt.solve(g);
+    const Mat3 cov = ldlt.solve(Mat3::Identity());
+    p += step;
+    res->iterations = it + 1;
+    if (!step.allFinite()) {
+      res->reason = "non-finite Gauss-Newton step";
+      return;
+    }
+    if (step.norm() <= o.tolerance * (p.norm() + std::sqrt(std::max(cov.trace(), 0.0)))) {
+      converged = true;
+      break;
+    }
+  }
+  if (!linearise(p, &N, &g, &T)) return;
+  const Eigen::SelfAdjointEigenSolver<Mat3> es(N);
+  const Vec3 lambda = es.eigenvalues();
+  res->p_w = p;
+  res->T = T;
+  res->condition = lambda(0) > 0.0 ? lambda(2) / lambda(0) : INFINITY;
+  if (lambda(0) > 0.0) {
+    const Mat3 V = es.eigenvectors();
+    res->cov = V * lambda.cwiseInverse().asDiagonal() * V.transpose();
+  }
+  if (!(res->condition <= o.max_condition)) {
+    res->reason = "poor conditioning (condition number " + std::to_string(res->condition) + ")";
+    return;
+  }
+  if (!converged) {
+    res->reason = "no convergence in " + std::to_string(o.max_iterations) + " iterations";
+    return;
+  }
+  res->ok = true;
+}
+
 }  // namespace
 
 RayBundleResult intersectRays(const std::vector<UncertainLine>& rays_in, const RayBundleOptions& o) {
@@ -39,37 +121,12 @@ RayBundleResult intersectRays(const std::vector<UncertainLine>& rays_in, const R
   // Unit-norm rays with covariances on the Plücker tangent space: T does not depend on the
   // rays' scales, and the 1e-12 rank floor of the weights is relative to a unit entity.
   std::vector<UncertainLine> rays;
+  std::vector<Vec6> L;
   rays.reserve(rays_in.size());
-  for (const UncertainLine& r : rays_in) rays.push_back(normalized(r));
+  for (const UncertainLine& r : rays_in) rays.push_back(normalized(r)), L.push_back(rays.back().L);
+  Vec3 p;
+  if (!linearStart(L, &p, &res.reason)) return res;
 
-  // Linear start: minimise sum_i |(I - u_i u_i^T)(p - c_i)|^2, c_i = Lh x L0 / |Lh|^2 the
-  // point of ray i closest to the origin.
-  Mat3 A = Mat3::Zero();
-  Vec3 b = Vec3::Zero();
-  for (int i = 0; i < n; ++i) {
-    const Vec3 Lh = rays[i].L.head<3>();
-    const Vec3 L0 = rays[i].L.tail<3>();
-    if (!(Lh.norm() > 1e-9)) {
-      res.reason = "no finite intersection (ray " + std::to_string(i) + " lies at infinity)";
-      return res;
-    }
-    const Vec3 u = Lh.normalized();
-    const Vec3 c = Lh.cross(L0) / Lh.squaredNorm();
-    const Mat3 Pu = Mat3::Identity() - u * u.transpose();
-    A += Pu;
-    b += Pu * c;
-  }
-  // Only numerically parallel rays fail here; a weak but finite intersection is judged by
-  // the condition of the weighted normal matrix below.
-  const Eigen::SelfAdjointEigenSolver<Mat3> es0(A);
-  if (!(es0.eigenvalues()(0) > 1e-14 * es0.eigenvalues()(2))) {
-    res.reason = "no finite intersection (rays parallel)";
-    return res;
-  }
-  Vec3 p = A.ldlt().solve(b);
-
-  // Gauss-Newton with the weights held at the current iterate (they depend on p through
-  // J_d_L = -Π(X)^T D), re-evaluated each iteration.
   std::vector<RayTerm> terms(rays.size());
   auto linearise = [&](const Vec3& at, Mat3* N, Vec3* g, double* T) -> bool {
     N->setZero();
@@ -89,57 +146,9 @@ RayBundleResult intersectRays(const std::vector<UncertainLine>& rays_in, const R
     *N = 0.5 * (*N + N->transpose());
     return true;
   };
-
-  Mat3 N;
-  Vec3 g;
-  double T = NAN;
-  bool converged = false;
-  for (int it = 0; it < o.max_iterations; ++it) {
-    if (!linearise(p, &N, &g, &T)) return res;
-    const Eigen::LDLT<Mat3> ldlt(N);
-    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) {
-      res.reason = "singular normal matrix";
-      return res;
-    }
-    const Vec3 step = -ldlt.solve(g);
-    const Mat3 cov = ldlt.solve(Mat3::Identity());
-    p += step;
-    res.iterations = it + 1;
-    if (!step.allFinite()) {
-      res.reason = "non-finite Gauss-Newton step";
-      return res;
-    }
-    if (step.norm() <= o.tolerance * (p.norm() + std::sqrt(std::max(cov.trace(), 0.0)))) {
-      converged = true;
-      break;
-    }
-  }
-  // Figures at the final point.
-  if (!linearise(p, &N, &g, &T)) return res;
-  const Eigen::SelfAdjointEigenSolver<Mat3> es(N);
-  const Vec3 lambda = es.eigenvalues();
-  res.p_w = p;
-  res.T = T;
-  res.condition = lambda(0) > 0.0 ? lambda(2) / lambda(0) : INFINITY;
-  if (lambda(0) > 0.0) {
-    const Mat3 V = es.eigenvectors();
-    res.cov = V * lambda.cwiseInverse().asDiagonal() * V.transpose();
-  }
-  if (!(res.condition <= o.max_condition)) {
-    res.reason = "poor conditioning (condition number " + std::to_string(res.condition) + ")";
-    return res;
-  }
-  if (!converged) {
-    res.reason = "no convergence in " + std::to_string(o.max_iterations) + " iterations";
-    return res;
-  }
-  res.ok = true;
+  gaussNewton(p, o, linearise, &res);
   return res;
 }
-
-}  // namespace slam
-
-namespace slam {
 
 RayBundleResult intersectCorrelatedRays(const std::vector<Vec6>& lines_in, const Eigen::MatrixXd& cov_in,
                                         const RayBundleOptions& o) {
@@ -163,27 +172,8 @@ RayBundleResult intersectCorrelatedRays(const std::vector<Vec6>& lines_in, const
     M.block<6, 6>(6 * i, 6 * i) = (Mat6::Identity() - nn * nn.transpose() / nn.squaredNorm()) * J;
   }
   const Eigen::MatrixXd cov = M * cov_in * M.transpose();
-
-  // Linear start as in intersectRays.
-  Mat3 A = Mat3::Zero();
-  Vec3 b = Vec3::Zero();
-  for (int i = 0; i < n; ++i) {
-    const Vec3 Lh = L[i].head<3>(), L0 = L[i].tail<3>();
-    if (!(Lh.norm() > 1e-9)) {
-      res.reason = "no finite intersection (ray " + std::to_string(i) + " lies at infinity)";
-      return res;
-    }
-    const Vec3 u = Lh.normalized();
-    const Mat3 Pu = Mat3::Identity() - u * u.transpose();
-    A += Pu;
-    b += Pu * (Lh.cross(L0) / Lh.squaredNorm());
-  }
-  const Eigen::SelfAdjointEigenSolver<Mat3> es0(A);
-  if (!(es0.eigenvalues()(0) > 1e-14 * es0.eigenvalues()(2))) {
-    res.reason = "no finite intersection (rays parallel)";
-    return res;
-  }
-  Vec3 p = A.ldlt().solve(b);
+  Vec3 p;
+  if (!linearStart(L, &p, &res.reason)) return res;
 
   Eigen::VectorXd d(4 * n);
   Eigen::MatrixXd J_d_p(4 * n, 3), J_d_L = Eigen::MatrixXd::Zero(4 * n, 6 * n);
@@ -216,47 +206,7 @@ RayBundleResult intersectCorrelatedRays(const std::vector<Vec6>& lines_in, const
     *T = d.dot(W * d);
     return true;
   };
-
-  Mat3 N;
-  Vec3 g;
-  double T = NAN;
-  bool converged = false;
-  for (int it = 0; it < o.max_iterations; ++it) {
-    if (!linearise(p, &N, &g, &T)) return res;
-    const Eigen::LDLT<Mat3> ldlt(N);
-    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) {
-      res.reason = "singular normal matrix";
-      return res;
-    }
-    const Vec3 step = -ldlt.solve(g);
-    const Mat3 cov_p = ldlt.solve(Mat3::Identity());
-    p += step;
-    res.iterations = it + 1;
-    if (!step.allFinite()) {
-      res.reason = "non-finite Gauss-Newton step";
-      return res;
-    }
-    if (step.norm() <= o.tolerance * (p.norm() + std::sqrt(std::max(cov_p.trace(), 0.0)))) {
-      converged = true;
-      break;
-    }
-  }
-  if (!linearise(p, &N, &g, &T)) return res;
-  const Eigen::SelfAdjointEigenSolver<Mat3> es(N);
-  const Vec3 lambda = es.eigenvalues();
-  res.p_w = p;
-  res.T = T;
-  res.condition = lambda(0) > 0.0 ? lambda(2) / lambda(0) : INFINITY;
-  if (lambda(0) > 0.0) res.cov = es.eigenvectors() * lambda.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
-  if (!(res.condition <= o.max_condition)) {
-    res.reason = "poor conditioning (condition number " + std::to_string(res.condition) + ")";
-    return res;
-  }
-  if (!converged) {
-    res.reason = "no convergence in " + std::to_string(o.max_iterations) + " iterations";
-    return res;
-  }
-  res.ok = true;
+  gaussNewton(p, o, linearise, &res);
   return res;
 }
 
