@@ -170,11 +170,6 @@ void FeatureClassifier::finish(Candidate* c, int frame, const std::vector<SE3>& 
     rec.decision = MotionClass::Moving;
   } else {
     rec.decision = MotionClass::Static;
-    if (provider_) {
-      std::vector<DecisionRay>& out = decision_rays_[rec.id];
-      out.clear();
-      for (const KeptRay& r : c->rays) out.push_back({r.keyframe, r.uv, r.sigma});
-    }
   }
   c->rays.clear();  // decided: the rays are not needed any more
   c->rays.shrink_to_fit();
@@ -243,14 +238,6 @@ bool FeatureClassifier::keyframeInUse(int keyframe) const {
       for (const KeptRay& r : c.rays)
         if (r.keyframe == keyframe) return true;
   return false;
-}
-
-bool FeatureClassifier::takeDecisionRays(int id, std::vector<DecisionRay>* rays) {
-  const auto it = decision_rays_.find(id);
-  if (it == decision_rays_.end()) return false;
-  *rays = std::move(it->second);
-  decision_rays_.erase(it);
-  return true;
 }
 
 void FeatureClassifier::restart(int id) {

@@ -82,15 +82,6 @@ class FeatureClassifier {
   /// True if a pending candidate has a ray from this keyframe.
   bool keyframeInUse(int keyframe) const;
 
-  /// The rays of a classification that ended static in the last observe() of id, for a map
-  /// that initialises the feature from them (correlated mode): keyframe, pixel, sigma each.
-  /// Moves them out (false if there are none).
-  struct DecisionRay {
-    int keyframe = -1;
-    Eigen::Vector2d uv{0, 0};
-    double sigma = 1.0;
-  };
-  bool takeDecisionRays(int id, std::vector<DecisionRay>* rays);
   /// Classify feature id again from its next observation on (its current record is kept in
   /// the history): for a map feature whose innovations turned inconsistent.
   void restart(int id);
@@ -133,7 +124,6 @@ class FeatureClassifier {
   std::map<int, Candidate> current_;
   std::vector<ClassificationRecord> closed_;
   std::map<int, int> next_attempt_;
-  std::map<int, std::vector<DecisionRay>> decision_rays_;
 };
 
 }  // namespace slam

@@ -200,24 +200,6 @@ void MonoSlam::removePoseClone(int handle) {
   clones_.erase(it);
 }
 
-Eigen::Matrix<double, 7, 1> MonoSlam::poseCloneState(int handle) const { return state_.segment(clones_.at(handle)); }
-
-bool MonoSlam::addTriangulatedLandmark(int id, const Eigen::Vector3d& p_w, const std::vector<int>& clone_handles,
-                                       const std::vector<Eigen::Matrix<double, 3, 7>>& J_p_clones,
-                                       const Eigen::Matrix3d& noise_cov, int frame) {
-  if (features_.count(id) || retired_.count(id) || static_cast<int>(features_.size()) >= options_.max_landmarks) return false;
-  std::vector<BlockJacobian> deps;
-  for (std::size_t i = 0; i < clone_handles.size(); ++i) deps.push_back({clones_.at(clone_handles[i]), 0, J_p_clones[i]});
-  MapFeature f;
-  f.kind = LandmarkKind::Xyz;
-  f.first_frame = frame;
-  f.block = state_.addBlockFrom(kindTag(LandmarkKind::Xyz), p_w, deps, noise_cov);
-  features_[id] = f;
-  ++report_.added;
-  report_.landmarks = static_cast<int>(features_.size());
-  return true;
-}
-
 void MonoSlam::poseClones(const std::vector<int>& handles, std::vector<SE3>* poses, Eigen::MatrixXd* P) const {
   const int m = static_cast<int>(handles.size());
   poses->clear();

@@ -135,16 +135,6 @@ class MonoSlam {
   /// each, in the order of `handles`). Precondition: every handle exists.
   void poseClones(const std::vector<int>& handles, std::vector<SE3>* poses, Eigen::MatrixXd* P) const;
   int poseCloneCount() const { return static_cast<int>(clones_.size()); }
-  /// The raw state [r ; q] (7) of a clone. Precondition: the handle exists.
-  Eigen::Matrix<double, 7, 1> poseCloneState(int handle) const;
-  /// A feature triangulated outside the filter from pixels the filter never used, as an XYZ
-  /// block p_w = f(clones, pixels): J_p_clones[i] is d p_w / d(raw state of clone
-  /// clone_handles[i]) (3 x 7), noise_cov the pixels' part J_p_uv R J_p_uv^T. The block is
-  /// then correlated with the state through the clones (delayed initialisation by stochastic
-  /// cloning). False if id is mapped or retired, or the map is full.
-  bool addTriangulatedLandmark(int id, const Eigen::Vector3d& p_w, const std::vector<int>& clone_handles,
-                               const std::vector<Eigen::Matrix<double, 3, 7>>& J_p_clones, const Eigen::Matrix3d& noise_cov,
-                               int frame);
 
   CameraEstimate camera() const;
   std::vector<LandmarkEstimate> landmarks() const;

@@ -17,56 +17,6 @@ EgoMotion egoMotionFromEstimates(const CameraEstimate& a, const CameraEstimate& 
   return m;
 }
 
-namespace {
-Eigen::Vector3d triangulateClosedForm(const Pinhole& cam, const std::vector<Eigen::Matrix<double, 7, 1>>& states,
-                                      const std::vector<Eigen::Vector2d>& uvs) {
-  Mat3 A = Mat3::Zero();
-  Vec3 b = Vec3::Zero();
-  for (std::size_t i = 0; i < states.size(); ++i) {
-    Vec13 x = Vec13::Zero();
-    x.head<7>() = states[i];
-    const SE3 T = cameraPose(x);
-    const Vec3 u = (T.R * backProject(cam, uvs[i])).normalized();
-    const Mat3 P = Mat3::Identity() - u * u.transpose();
-    A += P;
-    b += P * T.t;
-  }
-  return A.ldlt().solve(b);
-}
-}  // namespace
-
-Eigen::Vector3d triangulateRays(const Pinhole& cam, const std::vector<Eigen::Matrix<double, 7, 1>>& states,
-                                const std::vector<Eigen::Vector2d>& uvs,
-                                std::vector<Eigen::Matrix<double, 3, 7>>* J_p_states,
-                                std::vector<Eigen::Matrix<double, 3, 2>>* J_p_uv) {
-  const Vec3 p = triangulateClosedForm(cam, states, uvs);
-  if (J_p_states) {
-    J_p_states->assign(states.size(), Eigen::Matrix<double, 3, 7>::Zero());
-    for (std::size_t i = 0; i < states.size(); ++i) {
-      for (int j = 0; j < 7; ++j) {
-        const double h = 1e-6;
-        auto sp = states, sm = states;
-        sp[i](j) += h;
-        sm[i](j) -= h;
-        (*J_p_states)[i].col(j) = (triangulateClosedForm(cam, sp, uvs) - triangulateClosedForm(cam, sm, uvs)) / (2 * h);
-      }
-    }
-  }
-  if (J_p_uv) {
-    J_p_uv->assign(uvs.size(), Eigen::Matrix<double, 3, 2>::Zero());
-    for (std::size_t i = 0; i < uvs.size(); ++i) {
-      for (int j = 0; j < 2; ++j) {
-        const double h = 1e-3;
-        auto up = uvs, um = uvs;
-        up[i](j) += h;
-        um[i](j) -= h;
-        (*J_p_uv)[i].col(j) = (triangulateClosedForm(cam, states, up) - triangulateClosedForm(cam, states, um)) / (2 * h);
-      }
-    }
-  }
-  return p;
-}
-
 MonoSlamBot::MonoSlamBot(const Pinhole& cam, const MonoSlamBotOptions& options, const MonoSlam::InitialCamera& init)
     : cam_(cam), options_(options), slam_(cam, options.slam, init), classifier_(cam, options.classifier), bank_(cam, options.trackers) {
   if (options.correlated_rays) enableCorrelatedRays();
@@ -150,24 +100,6 @@ void MonoSlamBot::process(const Frame& frame, const SE3* known_T_wc) {
       moving_in_.features.push_back(*m);
     } else if (rec.decision == MotionClass::Static) {
       ++report_.decided_static;
-      std::vector<FeatureClassifier::DecisionRay> rays;
-      if (correlated && options_.map_triangulated && classifier_.takeDecisionRays(m->id, &rays)) {
-        std::vector<int> handles;
-        std::vector<Eigen::Matrix<double, 7, 1>> states;
-        std::vector<Eigen::Vector2d> uvs;
-        for (const auto& r : rays) {
-          handles.push_back(r.keyframe);
-          states.push_back(slam_.poseCloneState(r.keyframe));
-          uvs.push_back(r.uv);
-        }
-        std::vector<Eigen::Matrix<double, 3, 7>> J_states;
-        std::vector<Eigen::Matrix<double, 3, 2>> J_uv;
-        const Vec3 p = triangulateRays(cam_, states, uvs, &J_states, &J_uv);
-        Mat3 noise = Mat3::Zero();
-        for (std::size_t i = 0; i < rays.size(); ++i) noise += rays[i].sigma * rays[i].sigma * J_uv[i] * J_uv[i].transpose();
-        if (p.allFinite() && slam_.addTriangulatedLandmark(m->id, p, handles, J_states, noise, frame.index))
-          ++report_.triangulated;
-      }
     } else {
       ++report_.given_up;
     }

@@ -29,23 +29,8 @@ struct MonoSlamBotOptions {
   bool correlated_rays = true;
   double keyframe_baseline = 0.05;  ///< camera travel between keyframes [m] (map units)
   int max_keyframes = 16;           ///< pose clones kept; the oldest goes first
-  /// Correlated mode: a feature classified static enters the map at once as an XYZ point
-  /// triangulated from its rays, correlated with the state through the keyframes' clones
-  /// (delayed initialisation), instead of waiting for MonoSLAM's undelayed initialisation
-  /// from one pixel. Off by default: in room_walkers (20 runs) it made the camera ANEES worse
-  /// (338 against 16), the XYZ form of a point seen over a few degrees of parallax being far
-  /// from Gaussian. docs/classification.md, "Mapping the static features".
-  bool map_triangulated = false;
 };
 
-/// The least-squares point of the viewing rays of pixels uvs from the camera states
-/// [r ; q] (7 each, q not necessarily unit): min sum_i |(I - u_i u_i^T)(p - r_i)|^2, u_i the
-/// unit ray directions. J_p_states (3 x 7 each) and J_p_uv (3 x 2 each), if given, are central
-/// differences of this closed form (steps 1e-6 on the states, 1e-3 px on the pixels).
-Eigen::Vector3d triangulateRays(const Pinhole& cam, const std::vector<Eigen::Matrix<double, 7, 1>>& states,
-                                const std::vector<Eigen::Vector2d>& uvs,
-                                std::vector<Eigen::Matrix<double, 3, 7>>* J_p_states = nullptr,
-                                std::vector<Eigen::Matrix<double, 3, 2>>* J_p_uv = nullptr);
 
 struct MonoSlamBotReport {
   int candidates = 0;          ///< features still being classified after the frame
@@ -54,7 +39,6 @@ struct MonoSlamBotReport {
   int given_up = 0;            ///< ... undecided for good
   int retested = 0;            ///< map features taken out of the map for a new classification
   int to_trackers = 0;         ///< map features handed to a tracker (oracle: truth says moving now)
-  int triangulated = 0;        ///< static features mapped from their rays (map_triangulated)
   bool keyframe = false;       ///< a keyframe (pose clone) was taken in this frame
 };
 
