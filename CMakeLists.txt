@@ -74,7 +74,7 @@ target_include_directories(render PRIVATE ${GL_HEADER_DIR})
 
 file(GLOB_RECURSE SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/sim/*.cpp)
 add_library(sim STATIC ${SIM_SOURCES})
-target_link_libraries(sim PUBLIC render nlohmann_json::nlohmann_json Boost::headers PRIVATE box2d::box2d yaml-cpp)
+target_link_libraries(sim PUBLIC render slam_frontend nlohmann_json::nlohmann_json Boost::headers PRIVATE box2d::box2d yaml-cpp)
 target_include_directories(sim PRIVATE ${CMAKE_BINARY_DIR}/generated)
 add_dependencies(sim slambot_version)
 

@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <functional>
 #include <memory>
+#include <stdexcept>
 
 #include "sim/eval/alignment.hpp"
 #include "sim/eval/metrics.hpp"
@@ -44,7 +46,10 @@ slam::MonoSlam::InitialCamera initialCamera(const EstimatorConfig& e, const Came
   return ic;
 }
 
-void scoreFrame(const slam::MonoSlam& filter, const Simulation& sim, const SimFrame& f, FrameMetrics* m) {
+// True [p_w ; v_w] of feature id now and its moving object (-1 static); false if unknown.
+using TruthFn = std::function<bool(int id, slam::Vec6* y, int* object)>;
+
+void scoreFrame(const slam::MonoSlam& filter, const TruthFn& truth, const SimFrame& f, FrameMetrics* m) {
   const slam::CameraEstimate c = filter.camera();
   const PoseNees pn = poseNees(f.camera.T_wc, c.T_wc, c.P_pose);
   m->nees_pose = pn.pose;
@@ -66,12 +71,12 @@ void scoreFrame(const slam::MonoSlam& filter, const Simulation& sim, const SimFr
   m->deleted = rep.deleted;
   m->switched = rep.switched;
   // Converged static features (not the known target) against their true positions.
-  const auto& statics = sim.world().staticPoints();
-  const int targets = sim.world().targetCount();
   double se = 0.0;
   for (const slam::LandmarkEstimate& l : filter.landmarks()) {
-    if (l.known || !l.converged || l.id < targets || l.id >= static_cast<int>(statics.size())) continue;
-    const Eigen::Vector3d e = statics[static_cast<std::size_t>(l.id)].p_w - l.p_w;
+    slam::Vec6 y;
+    int object = -1;
+    if (l.known || !l.converged || !truth(l.id, &y, &object) || object >= 0) continue;
+    const Eigen::Vector3d e = y.head<3>() - l.p_w;
     bool ok = false;
     const double v = nees(e, l.P_p, &ok);
     if (!ok) continue;
@@ -117,17 +122,15 @@ void splitByLabel(const SimFrame& f, slam::Frame* statics, slam::Frame* moving) 
 }
 
 // True speed of feature id now, and its object (-1 for a static point).
-double featureSpeed(const World& world, int id, int* object) {
+double featureSpeed(const TruthFn& truth, int id, int* object) {
   slam::Vec6 y;
   *object = -1;
-  if (!featureTruth(world, id, &y)) return 0.0;
-  const std::size_t n = world.staticPoints().size();
-  if (id >= static_cast<int>(n)) *object = world.objectFeatures()[static_cast<std::size_t>(id) - n].object;
+  if (!truth(id, &y, object)) return 0.0;
   return y.tail<3>().norm();
 }
 
 // The trackers' world estimates against the truth: NEES (6 dof), errors, the watched trace.
-void scoreTrackers(const slam::TrackerBank& bank, const slam::SE3& pose, const slam::Mat6* P_pose, const World& world,
+void scoreTrackers(const slam::TrackerBank& bank, const slam::SE3& pose, const slam::Mat6* P_pose, const TruthFn& truth,
                    int watch_feature, TrackerTrace* trace, FrameMetrics* m) {
   const slam::TrackerBankReport& rep = bank.report();
   m->trackers = rep.trackers;
@@ -140,7 +143,8 @@ void scoreTrackers(const slam::TrackerBank& bank, const slam::SE3& pose, const s
     slam::Vec6 y;
     const bool watched = e.id == watch_feature;
     if (watched) trace->tracked = true, trace->x = e.x, trace->finite = e.finite, trace->y = e.y, trace->P = e.P;
-    if (!e.finite || !featureTruth(world, e.id, &y)) continue;
+    int object = -1;
+    if (!e.finite || !truth(e.id, &y, &object)) continue;
     const slam::Vec6 err = y - e.y;
     bool ok = false;
     const double v = nees(err, e.P, &ok);
@@ -159,10 +163,11 @@ void scoreTrackers(const slam::TrackerBank& bank, const slam::SE3& pose, const s
 
 // Prior means of new trackers drawn around the truth (w along the optical axis, v in the
 // camera frame), so that the truth is a sample of the tracker's prior (`truth_sampled`).
-slam::TrackerBank::PriorMeans truthSampledPriors(const Simulation& sim, slam::Rng& rng, const slam::BotOptions& b) {
-  return [&sim, &rng, b](int id, const slam::SE3& T_wc, double* w, Eigen::Vector3d* v) {
+slam::TrackerBank::PriorMeans truthSampledPriors(const TruthFn& truth, slam::Rng& rng, const slam::BotOptions& b) {
+  return [truth, &rng, b](int id, const slam::SE3& T_wc, double* w, Eigen::Vector3d* v) {
     slam::Vec6 y;
-    if (!featureTruth(sim.world(), id, &y)) return false;
+    int object = -1;
+    if (!truth(id, &y, &object)) return false;
     const Eigen::Vector3d p_c = T_wc.R.transpose() * (y.head<3>() - T_wc.t);
     if (!(p_c.z() > 0.0)) return false;
     *w = 1.0 / p_c.z() + b.inverse_depth_sigma * rng.normal();
@@ -191,6 +196,23 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
   const int total = sim.frameCount();
   r.frames.reserve(static_cast<std::size_t>(total));
 
+  std::unique_ptr<ImageSensor> image;
+  if (scenario.sensor.type == SensorConfig::Type::Image) {
+    if (!slam_on) throw std::invalid_argument("sensor type 'image' needs an estimator with SLAM, not 'bot'");
+    image = std::make_unique<ImageSensor>(scenario, sim.world());
+    r.image = true;
+  }
+  const World& world = sim.world();
+  const TruthFn truth = [&world, &image](int id, slam::Vec6* y, int* object) {
+    *object = -1;
+    if (image && id >= kImageFeatureIdBase) return image->featureState(world, id, y, object);
+    if (!featureTruth(world, id, y)) return false;
+    const std::size_t n = world.staticPoints().size();
+    if (id >= static_cast<int>(n)) *object = world.objectFeatures()[static_cast<std::size_t>(id) - n].object;
+    return true;
+  };
+  const int targets = world.targetCount();
+
   const SimFrame& first = sim.step();
   // SLAM runs as MonoSLAMBOT: with the classifier (`monoslambot`), with the truth labels
   // (`oracle`, `monoslam` with trackers) or with every feature static (plain `monoslam`).
@@ -211,25 +233,26 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
       filter->addKnownLandmark(i, p, Eigen::Matrix3d::Identity() * ts * ts);
     }
     if (!classify) {
-      const World& world = sim.world();
-      filter->setOracle([&world, trackers_on](int id) {
+      filter->setOracle([truth, trackers_on](int id) {
         int object = -1;
-        return trackers_on && featureSpeed(world, id, &object) > kMovingSpeed;
+        return trackers_on && featureSpeed(truth, id, &object) > kMovingSpeed;
       });
     }
     if (trackers_on && est.trackers.init == TrackerConfig::Init::TruthSampled)
-      filter->trackers().setPriorMeans(truthSampledPriors(sim, tracker_rng, est.trackers.bank.bot));
+      filter->trackers().setPriorMeans(truthSampledPriors(truth, tracker_rng, est.trackers.bank.bot));
   }
   std::unique_ptr<slam::TrackerBank> bank;  // estimator type `bot`: trackers on the known camera
   if (!slam_on) {
     bank = std::make_unique<slam::TrackerBank>(scenario.camera.intrinsics, est.trackers.bank);
     if (est.trackers.init == TrackerConfig::Init::TruthSampled)
-      bank->setPriorMeans(truthSampledPriors(sim, tracker_rng, est.trackers.bank.bot));
+      bank->setPriorMeans(truthSampledPriors(truth, tracker_rng, est.trackers.bank.bot));
   }
 
   // Truth of each classification over its window: (id, attempt) -> feature.
   std::map<std::pair<int, int>, ClassifiedFeature> decided;
-  slam::Frame statics, moving;
+  slam::Frame statics, moving, image_in;
+  std::vector<slam::MeasurementPrediction> predictions;
+  std::vector<std::pair<int, Eigen::Vector2d>> fallback;
   slam::SE3 last_pose;
   double last_t = first.t;
   using Clock = std::chrono::steady_clock;
@@ -242,19 +265,60 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
     trace.frame = f.index;
     trace.t = f.t;
     if (slam_on && !filter->diverged()) {
+      const slam::Frame* input = &f.measurements;
+      if (image) {
+        // Active search: the map's predicted regions; every other track is looked for around
+        // its last pixel turned by the predicted camera rotation (points at infinity).
+        auto t0 = Clock::now();
+        const slam::Mat3 R_before = filter->slam().camera().T_wc.R;
+        predictions = filter->predict(f.t, scenario.sensor.pixel_sigma);
+        const slam::Mat3 R_turn = filter->slam().camera().T_wc.R.transpose() * R_before;
+        r.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+        fallback.clear();
+        for (const auto& [id, uv] : image->liveTracks()) {
+          const slam::Vec3 d = R_turn * slam::backProject(scenario.camera.intrinsics, uv);
+          if (d.z() > 1e-6) fallback.emplace_back(id, slam::project(scenario.camera.intrinsics, d));
+        }
+        const slam::Frame tracked = image->measure(world, f.index, f.t, f.camera.T_wc, predictions, fallback);
+        image_in.index = f.index;
+        image_in.t = f.t;
+        image_in.features.clear();
+        for (const slam::FeatureMeasurement& m : f.measurements.features)  // the known target, a fiducial
+          if (m.id < targets) image_in.features.push_back(m);
+        image_in.features.insert(image_in.features.end(), tracked.features.begin(), tracked.features.end());
+        for (const ImageMeasurementTruth& mt : image->truth()) r.image_measurements.push_back({f.index, mt});
+        input = &image_in;
+      }
       const auto t0 = Clock::now();
-      filter->process(f.measurements, known_camera ? &f.camera.T_wc : nullptr);
+      filter->process(*input, known_camera ? &f.camera.T_wc : nullptr);
       r.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+      if (image) {
+        // The front end stops following what the estimator has no more use for.
+        for (const auto& [id, uv] : image->liveTracks())
+          if (filter->discarded(id)) image->drop(id);
+        if (options.on_image_frame) {
+          ImageFrameView v;
+          v.frame = f.index;
+          v.t = f.t;
+          v.image = &image->image();
+          v.measurements = &image_in;
+          v.predictions = &predictions;
+          v.truth = &image->truth();
+          v.filter = filter.get();
+          v.targets = targets;
+          options.on_image_frame(v);
+        }
+      }
       if (filter->diverged()) {
         r.diverged = true;
         r.diverged_frame = f.index;
         r.divergence = filter->slam().divergence();
       } else {
-        scoreFrame(filter->slam(), sim, f, &m);
+        scoreFrame(filter->slam(), truth, f, &m);
         r.estimate.push_back(filter->slam().camera());
         if (trackers_on) {
           const slam::Mat6 P = filter->trackerPoseCovariance();
-          scoreTrackers(filter->trackers(), filter->trackerPose(), known_camera ? nullptr : &P, sim.world(),
+          scoreTrackers(filter->trackers(), filter->trackerPose(), known_camera ? nullptr : &P, truth,
                         options.watch_feature, &trace, &m);
           trace.ego = filter->lastEgoMotion();
         }
@@ -267,12 +331,12 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
         if (classify) {
           // Truth of a classification: moving if the feature moved at any frame it was
           // observed in while being classified (its top speed over the window).
-          for (const slam::FeatureMeasurement& fm : f.measurements.features) {
+          for (const slam::FeatureMeasurement& fm : input->features) {
             const slam::ClassificationRecord* rec = filter->classifier().record(fm.id);
             if (!rec || !(rec->pending() || rec->decision_frame == f.index)) continue;
             ClassifiedFeature& cf = decided[{rec->id, rec->attempt}];
             int object = -1;
-            cf.truth_speed = std::max(cf.truth_speed, featureSpeed(sim.world(), fm.id, &object));
+            cf.truth_speed = std::max(cf.truth_speed, featureSpeed(truth, fm.id, &object));
             cf.object = object;
             cf.truth_moving = cf.truth_speed > kMovingSpeed;
           }
@@ -289,7 +353,7 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
       }
       bank->update(moving, f.camera.T_wc);
       r.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-      scoreTrackers(*bank, f.camera.T_wc, nullptr, sim.world(), options.watch_feature, &trace, &m);
+      scoreTrackers(*bank, f.camera.T_wc, nullptr, truth, options.watch_feature, &trace, &m);
       last_pose = f.camera.T_wc;
       last_t = f.t;
     }
@@ -314,7 +378,7 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
       if (it != decided.end()) {
         cf = it->second;
       } else {
-        cf.truth_speed = featureSpeed(sim.world(), rec.id, &cf.object);
+        cf.truth_speed = featureSpeed(truth, rec.id, &cf.object);
         cf.truth_moving = cf.truth_speed > kMovingSpeed;
       }
       cf.rec = rec;
@@ -322,21 +386,20 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
     }
   }
   if (slam_on && !filter->diverged()) {
-    const auto& statics_w = sim.world().staticPoints();
     for (const slam::LandmarkEstimate& l : filter->slam().landmarks()) {
       r.final_landmarks.push_back(l);
-      if (l.id < static_cast<int>(statics_w.size())) {
-        r.final_landmark_truth.push_back(statics_w[static_cast<std::size_t>(l.id)].p_w);
-        r.final_landmark_object.push_back(-1);
-      } else {
-        const ObjectFeature& of =
-            sim.world().objectFeatures()[static_cast<std::size_t>(l.id) - statics_w.size()];
-        r.final_landmark_truth.push_back(sim.world().featurePosition(of));
-        r.final_landmark_object.push_back(of.object);
-      }
+      slam::Vec6 y;
       int object = -1;
-      r.final_landmark_speed.push_back(featureSpeed(sim.world(), l.id, &object));
+      if (!truth(l.id, &y, &object)) y.setConstant(NAN);  // an image track without truth
+      r.final_landmark_truth.push_back(y.head<3>());
+      r.final_landmark_object.push_back(object);
+      r.final_landmark_speed.push_back(y.tail<3>().norm());
     }
+  }
+  if (image) {
+    for (const auto& [id, t] : image->tracks()) r.image_tracks.push_back({id, t});
+    r.render_seconds = image->renderSeconds();
+    r.frontend_seconds = image->frontEndSeconds();
   }
   return r;
 }
@@ -349,8 +412,88 @@ nlohmann::json statsJson(const std::vector<double>& v) {
   return {{"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median}, {"max", s.max}, {"n", s.n}};
 }
 
+// Quantile q of v by the nearest rank (v sorted in place).
+double quantileOf(std::vector<double>& v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())) - 1));
+  return v[std::min(k, v.size() - 1)];
+}
 
 }  // namespace
+
+nlohmann::json imageSummary(const Scenario& scenario, const RunResult& r) {
+  const slam::FrontEndOptions& fo = scenario.sensor.frontend;
+  long detections = 0, tracked = 0, no_truth = 0, mismatches = 0, beyond3 = 0;
+  std::vector<double> err_all, err_ok, axis_abs;
+  double sq_axis = 0.0;
+  const double sigma = scenario.sensor.pixel_sigma;
+  for (const ImageMeasurementRecord& m : r.image_measurements) {
+    const ImageMeasurementTruth& t = m.truth;
+    if (t.detection) {
+      ++detections;
+      no_truth += t.known ? 0 : 1;
+      continue;
+    }
+    if (!t.known) continue;
+    ++tracked;
+    err_all.push_back(t.error_px);
+    if (t.mismatch) {
+      ++mismatches;
+      continue;
+    }
+    err_ok.push_back(t.error_px);
+    const Eigen::Vector2d d = t.uv - t.uv_true;
+    sq_axis += d.squaredNorm();
+    axis_abs.push_back(std::abs(d.x()));
+    axis_abs.push_back(std::abs(d.y()));
+    beyond3 += d.squaredNorm() > 9.0 * sigma * sigma ? 1 : 0;  // outside the claimed 3-sigma circle
+  }
+  auto errJson = [](std::vector<double> v) -> nlohmann::json {
+    if (v.empty()) return nullptr;
+    double ss = 0.0;
+    for (double e : v) ss += e * e;
+    const double rms = std::sqrt(ss / static_cast<double>(v.size()));
+    return {{"median", quantileOf(v, 0.5)}, {"p95", quantileOf(v, 0.95)}, {"rms", rms}, {"max", v.back()}, {"n", v.size()}};
+  };
+  const long ok = static_cast<long>(err_ok.size());
+  std::vector<double> lengths, measured;
+  long on_objects = 0, tracks_known = 0, tracks_mismatched = 0;
+  for (const ImageTrackRecord& t : r.image_tracks) {
+    lengths.push_back(t.truth.last_frame - t.truth.first_frame + 1);
+    measured.push_back(t.truth.measured);
+    tracks_known += t.truth.known ? 1 : 0;
+    on_objects += t.truth.object >= 0 ? 1 : 0;
+    tracks_mismatched += t.truth.mismatched > 0 ? 1 : 0;
+  }
+  double mean_len = 0.0;
+  for (double l : lengths) mean_len += l / static_cast<double>(lengths.size());
+  nlohmann::json j;
+  j["frontend"] = {{"method", fo.method == slam::SearchMethod::kKlt ? "klt" : "active"},
+                   {"max_features", fo.max_features},
+                   {"claimed_sigma_px", sigma}};
+  j["measurements"] = {{"detections", detections}, {"detections_without_truth", no_truth}, {"tracked", tracked}};
+  j["mismatch"] = {{"count", mismatches},
+                   {"rate", tracked ? nanToNull(static_cast<double>(mismatches) / tracked) : nullptr},
+                   {"definition", "tracked pixel shows another surface or a point more than 5 cm from the track's"}};
+  j["error_px"] = {{"all_tracked", errJson(err_all)}, {"matched", errJson(err_ok)}};
+  // Per-axis sd of the matched errors: RMS and a robust estimate (1.4826 x median |error|),
+  // to set the sd the filter assumes (docs/image-mode.md).
+  j["sigma_per_axis_px"] = {
+      {"rms", ok ? nanToNull(std::sqrt(sq_axis / (2.0 * ok))) : nullptr},
+      {"robust", axis_abs.empty() ? nullptr : nanToNull(1.4826 * quantileOf(axis_abs, 0.5))},
+      {"outside_claimed_3sigma", ok ? nanToNull(static_cast<double>(beyond3) / ok) : nullptr}};
+  j["tracks"] = {{"count", r.image_tracks.size()},
+                 {"with_truth", tracks_known},
+                 {"on_moving_objects", on_objects},
+                 {"with_a_mismatch", tracks_mismatched},
+                 {"length_frames", lengths.empty() ? nlohmann::json(nullptr)
+                                                   : nlohmann::json({{"mean", mean_len},
+                                                                     {"median", quantileOf(lengths, 0.5)},
+                                                                     {"p90", quantileOf(lengths, 0.9)},
+                                                                     {"max", lengths.back()}})}};
+  return j;
+}
 
 nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
   nlohmann::json j;
@@ -434,6 +577,8 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
     moving += r.final_landmark_object[i] >= 0 ? 1 : 0;
   }
   j["final_map"] = {{"landmarks", mapped}, {"converged", converged}, {"on_moving_objects", moving}};
+  j["sensor"] = scenario.sensor.type == SensorConfig::Type::Image ? "image" : "projection";
+  if (r.image) j["image"] = imageSummary(scenario, r);
   if (r.classified) {
     const slam::ClassifierOptions& co = scenario.estimator.classifier.options;
     j["classification"] = {
@@ -523,10 +668,33 @@ void writeRunDirectory(const Scenario& scenario, const RunResult& r, const std::
     for (const ClassifiedFeature& c : r.classification) f.printf("%s\n", classificationRow(c).c_str());
     f.close();
   }
+  if (r.image) {
+    TextFile f(out.file("image_measurements.csv"));
+    f.printf("frame,id,u,v,true_u,true_v,error_px,detection,known,mismatch,object\n");
+    for (const ImageMeasurementRecord& m : r.image_measurements) {
+      const ImageMeasurementTruth& t = m.truth;
+      f.printf("%d,%d,%.6f,%.6f,%.6f,%.6f,%.6g,%d,%d,%d,%d\n", m.frame, t.id, t.uv.x(), t.uv.y(),
+               t.known ? t.uv_true.x() : NAN, t.known ? t.uv_true.y() : NAN, t.error_px, t.detection ? 1 : 0,
+               t.known ? 1 : 0, t.mismatch ? 1 : 0, t.object);
+    }
+    f.close();
+    TextFile g(out.file("image_tracks.csv"));
+    g.printf("id,known,surface,object,x,y,z,first_frame,last_frame,measured,mismatched\n");
+    for (const ImageTrackRecord& tr : r.image_tracks) {
+      const ImageTrackTruth& t = tr.truth;
+      g.printf("%d,%d,%d,%d,%.9g,%.9g,%.9g,%d,%d,%d,%d\n", tr.id, t.known ? 1 : 0, t.surface, t.object, t.p.x(), t.p.y(),
+               t.p.z(), t.first_frame, t.last_frame, t.measured, t.mismatched);
+    }
+    g.close();
+  }
   writeFileAtomic(out.file("summary.json"), runSummary(scenario, r).dump(2) + "\n");
   const double per_frame = r.estimate.empty() ? 0.0 : r.seconds / static_cast<double>(r.estimate.size());
   writeFileAtomic(out.file("timing.json"),
-                  nlohmann::json({{"filter_seconds", r.seconds}, {"ms_per_frame", 1e3 * per_frame}}).dump(2) + "\n");
+                  nlohmann::json({{"filter_seconds", r.seconds},
+                                  {"ms_per_frame", 1e3 * per_frame},
+                                  {"render_seconds", r.render_seconds},
+                                  {"frontend_seconds", r.frontend_seconds}})
+                          .dump(2) + "\n");
   out.commit();
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/image_sensor.hpp"
 #include "sim/scenario.hpp"
 #include "sim/scoring/classification.hpp"
 #include "sim/world.hpp"
@@ -65,6 +66,31 @@ struct TrackerTrace {
   double nees = NAN;                   ///< 6 dof
 };
 
+/// One front-end measurement of an image-mode run with its truth (image_measurements.csv).
+struct ImageMeasurementRecord {
+  int frame = 0;
+  ImageMeasurementTruth truth;
+};
+
+/// A finished or live front-end track of an image-mode run (track statistics).
+struct ImageTrackRecord {
+  int id = -1;
+  ImageTrackTruth truth;
+};
+
+/// Everything the image mode shows of one frame, for overlays (RunOptions::on_image_frame).
+/// Pointers are valid during the call only.
+struct ImageFrameView {
+  int frame = 0;
+  double t = 0.0;
+  const render::RenderedImage* image = nullptr;               ///< the rendered frame
+  const slam::Frame* measurements = nullptr;                  ///< what the estimator got (target included)
+  const std::vector<slam::MeasurementPrediction>* predictions = nullptr;  ///< the map's search regions
+  const std::vector<ImageMeasurementTruth>* truth = nullptr;  ///< of the front-end measurements
+  const slam::MonoSlamBot* filter = nullptr;                  ///< after the frame (map, trackers, classifier)
+  int targets = 0;                                            ///< ids below are the known target's
+};
+
 struct RunResult {
   std::uint64_t run = 0;
   bool camera_estimated = true;  ///< false for estimator type `bot` (the camera is known)
@@ -83,16 +109,22 @@ struct RunResult {
   bool classified = false;       ///< estimator type `monoslambot`: `classification` is filled
   std::vector<ClassifiedFeature> classification;  ///< every classification record, with its truth
   double seconds = 0.0;          ///< filter time (predict + update) of the whole run [s]; not deterministic
+  bool image = false;            ///< sensor type `image`: the image_* members are filled
+  std::vector<ImageMeasurementRecord> image_measurements;  ///< every front-end measurement
+  std::vector<ImageTrackRecord> image_tracks;              ///< every track, by id
+  double render_seconds = 0.0, frontend_seconds = 0.0;     ///< image mode [s]; not deterministic
 };
 
 struct RunOptions {
   std::uint64_t run = 0;                        ///< run index of the random streams
   std::function<void(int, int)> progress;       ///< (frames done, total), may be empty
   int watch_feature = -1;                       ///< feature id whose tracker is traced per frame (-1: none)
+  std::function<void(const ImageFrameView&)> on_image_frame;  ///< image mode: called after each frame, may be empty
 };
 
 /// The true world position and velocity of feature `id` at the current frame of `world`
-/// ([p_w ; v_w]; a static point has zero velocity). False when id is not a feature.
+/// ([p_w ; v_w]; a static point has zero velocity). False when id is not a feature of the
+/// world (the projection sensor's ids; image features: ImageSensor::featureState).
 bool featureTruth(const World& world, int id, slam::Vec6* y);
 
 /// Simulate and estimate one run of the scenario.
@@ -100,6 +132,11 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options);
 
 /// The run's figures for summary.json (deterministic: no timing).
 nlohmann::json runSummary(const Scenario& scenario, const RunResult& r);
+
+/// The image mode's figures for summary.json's "image" section: front-end error against
+/// the true projections (all tracked, and without mismatches), mismatch rate, the per-axis
+/// sd of the errors (RMS and robust), track counts and lengths.
+nlohmann::json imageSummary(const Scenario& scenario, const RunResult& r);
 
 /// Write the run's files into `dir` (complete or not at all). timing.json holds the only
 /// non-deterministic figures.

@@ -12,6 +12,7 @@
 
 #include "slam/bot/tracker_bank.hpp"
 #include "slam/classify/feature_classifier.hpp"
+#include "slam/frontend/feature_frontend.hpp"
 #include "slam/geometry/pinhole.hpp"
 #include "slam/monoslam/monoslam.hpp"
 
@@ -161,13 +162,26 @@ struct WorldConfig {
 };
 
 struct SensorConfig {
-  enum class Type { Projection };
+  /// `projection`: pinhole projections of the world's points with Gaussian noise and the
+  /// true ids. `image`: frames rendered off-screen (render::GlRenderer) and tracked by the
+  /// image front end (slam::FrontEnd), whose own ids the estimator associates; the known
+  /// target stays a projected fiducial (docs/image-mode.md).
+  enum class Type { Projection, Image };
   Type type = Type::Projection;
+  /// Image mode: the front end's settings; its pixel_sigma_px is set from pixel_sigma.
+  slam::FrontEndOptions frontend;
+  /// Image mode: radius of the search window of a feature the map does not predict
+  /// (candidates, tracked moving features), centred on its last pixel moved by the predicted
+  /// camera rotation [px].
+  double search_radius = 12.0;
+  double texels_per_m = 64.0;   ///< image mode: texel density of the procedural textures [1/m]
   double margin = 0.0;          ///< pixels inside the image border that count as outside [px]
   double min_depth = 0.1;       ///< [m]
   double max_depth = 50.0;      ///< [m]
   bool occlusion = true;        ///< solids hide the points behind them
-  double pixel_sigma = 1.0;     ///< measurement noise per axis [px]
+  /// Measurement noise per axis [px]; in image mode the sd the front end claims for its
+  /// measurements (and the known target's projection noise).
+  double pixel_sigma = 1.0;
   double dropout = 0.0;         ///< probability that a visible point gives no measurement
   double outlier_rate = 0.0;    ///< probability that a measurement is replaced by a uniform pixel
 };

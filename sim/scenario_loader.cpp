@@ -819,7 +819,7 @@ void readWorld(MapReader& r, WorldConfig& w, CrossRefs& refs) {
 
 void readSensor(MapReader& r, SensorConfig& s) {
   using T = SensorConfig::Type;
-  r.choice<T>("type", s.type, {{"projection", T::Projection}});
+  r.choice<T>("type", s.type, {{"projection", T::Projection}, {"image", T::Image}});
   r.number("margin_px", s.margin, atLeast(0));
   const bool min_ok = r.number("min_depth", s.min_depth, above(0));
   if (r.number("max_depth", s.max_depth, above(0)) && min_ok && !(s.max_depth > s.min_depth))
@@ -832,6 +832,37 @@ void readSensor(MapReader& r, SensorConfig& s) {
   r.number("pixel_sigma_px", s.pixel_sigma, atLeast(0));
   r.number("dropout", s.dropout, closed(0, 1));
   r.number("outlier_rate", s.outlier_rate, closed(0, 1));
+  s.frontend.pixel_sigma_px = s.pixel_sigma;
+  if (r.has("frontend") || r.has("search_radius_px") || r.has("texels_per_m")) {
+    if (s.type != T::Image) {
+      const std::string key = r.has("frontend") ? "frontend" : r.has("search_radius_px") ? "search_radius_px" : "texels_per_m";
+      r.diag().error(r.keyMark(key), r.at(key), "is for sensor type 'image' only (type is 'projection')");
+    }
+  }
+  r.number("search_radius_px", s.search_radius, above(0));
+  r.number("texels_per_m", s.texels_per_m, above(0));
+  if (auto f = r.section("frontend")) {
+    slam::FrontEndOptions& o = s.frontend;
+    using M = slam::SearchMethod;
+    f->choice<M>("method", o.method, {{"active", M::kActive}, {"klt", M::kKlt}});
+    f->integer("max_features", o.max_features, 1);
+    f->integer("grid_cols", o.grid_cols, 1);
+    f->integer("grid_rows", o.grid_rows, 1);
+    f->integer("max_new_per_cell", o.max_new_per_cell, 1);
+    f->number("quality_level", o.quality_level, exclusive(0, 1));
+    f->number("min_distance_px", o.min_distance_px, atLeast(0));
+    f->integer("patch_size", o.patch_size, 3);
+    if (o.patch_size % 2 == 0)
+      f->diag().error(f->get("patch_size").Mark(), f->at("patch_size"), "must be odd, got " + std::to_string(o.patch_size));
+    f->number("ncc_threshold", o.ncc_threshold, closed(-1, 1));
+    f->number("gate_sigma", o.gate_sigma, above(0));
+    f->number("max_search_radius_px", o.max_search_radius_px, above(0));
+    f->boolean("warp_template", o.warp_template);
+    f->integer("klt_window_px", o.klt_window_px, 3);
+    f->integer("klt_levels", o.klt_levels, 0);
+    f->finish();
+    o.border_px = std::max(o.border_px, o.patch_size / 2 + 1);
+  }
   r.finish();
 }
 
@@ -842,7 +873,7 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
   std::string assoc = "known";
   if (r.text("association", assoc) && assoc != "known")
     r.diag().error(r.get("association").Mark(), r.at("association"),
-                   "expected 'known' (the sensor's ids; the image front end comes later), got '" + assoc + "'");
+                   "expected 'known' (features are associated by their measurement ids: the projection sensor's or the image front end's), got '" + assoc + "'");
   slam::MonoSlamOptions& o = e.monoslam;
   using K = slam::LandmarkKind;
   r.choice<K>("landmark", o.landmark,
@@ -985,6 +1016,10 @@ Scenario readScenario(Diagnostics& d, const YAML::Node& root, const std::string&
   if (auto w = r->section("world", Need::Required)) readWorld(*w, s.world, refs);
   if (auto sn = r->section("sensor")) readSensor(*sn, s.sensor);
   if (auto es = r->section("estimator")) readEstimator(*es, s.estimator);
+  if (s.sensor.type == SensorConfig::Type::Image && s.estimator.type == EstimatorConfig::Type::Bot)
+    d.error(r->get("sensor").Mark(), "sensor.type",
+            "'image' needs an estimator with SLAM ('monoslam', 'monoslambot' or 'oracle'); 'bot' runs on the known "
+            "camera with the projection sensor's ids");
   r->finish();
   checkCrossRefs(d, s.world, refs);
   return s;

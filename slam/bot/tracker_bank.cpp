@@ -105,4 +105,6 @@ const BearingOnlyTracker* TrackerBank::tracker(int id) const {
   return it == trackers_.end() ? nullptr : &it->second.tracker;
 }
 
+bool TrackerBank::retired(int id) const { return std::binary_search(retired_.begin(), retired_.end(), id); }
+
 }  // namespace slam

@@ -66,6 +66,8 @@ class TrackerBank {
   int size() const { return static_cast<int>(trackers_.size()); }
   /// The tracker of a feature id, or nullptr.
   const BearingOnlyTracker* tracker(int id) const;
+  /// True if feature id had a tracker that was deleted (it is never tracked again).
+  bool retired(int id) const;
 
  private:
   struct Entry {

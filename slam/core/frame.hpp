@@ -15,6 +15,15 @@ struct FeatureMeasurement {
   double sigma = 1.0;          ///< standard deviation per axis the sensor claims [px]
 };
 
+/// Where an estimator expects a feature in the next image: the predicted pixel and the
+/// innovation covariance H P H^T + R of its measurement (active search looks inside the
+/// n-sigma ellipse of S).
+struct MeasurementPrediction {
+  int id = -1;                                      ///< feature id
+  Eigen::Vector2d uv{0, 0};                         ///< predicted pixel [px]
+  Eigen::Matrix2d S = Eigen::Matrix2d::Identity();  ///< innovation covariance [px^2]
+};
+
 /// All measurements of one camera frame, sorted by id.
 struct Frame {
   int index = 0;               ///< frame number, 0-based

@@ -175,6 +175,32 @@ void MonoSlam::update(const Frame& frame) {
   checkHealthy(frame.index);
 }
 
+std::vector<MeasurementPrediction> MonoSlam::predictMeasurements(double pixel_sigma) const {
+  std::vector<MeasurementPrediction> out;
+  if (diverged()) return out;
+  const CameraPoseQ T = cameraPoseQ();
+  const auto P = state_.P();
+  const int c = state_.block(camera_block_).offset;  // (r, q) are the first 7 components
+  const Eigen::Matrix<double, 7, 7> P_cc = P.block<7, 7>(c, c);
+  for (const auto& [id, f] : features_) {
+    LandmarkPrediction pr;
+    if (!landmarkModel(f.kind).predict(cam_, T, state_.segment(f.block), &pr)) continue;
+    if (!inImage(cam_, pr.uv, options_.image_margin_px)) continue;
+    const StateBlock& b = state_.block(f.block);
+    // S = Jc Pcc Jc^T + Jc Pcf Jf^T + (Jc Pcf Jf^T)^T + Jf Pff Jf^T + sigma^2 I.
+    const Eigen::Matrix2d cross = pr.J_uv_cam * P.block(c, b.offset, 7, b.size) * pr.J_uv_x.transpose();
+    MeasurementPrediction m;
+    m.id = id;
+    m.uv = pr.uv;
+    m.S = pr.J_uv_cam * P_cc * pr.J_uv_cam.transpose() + cross + cross.transpose() +
+          pr.J_uv_x * P.block(b.offset, b.offset, b.size, b.size) * pr.J_uv_x.transpose() +
+          Eigen::Matrix2d::Identity() * pixel_sigma * pixel_sigma;
+    m.S = 0.5 * (m.S + m.S.transpose());
+    out.push_back(m);
+  }
+  return out;
+}
+
 bool MonoSlam::removeFeature(int id) {
   const auto it = features_.find(id);
   if (it == features_.end() || it->second.known) return false;

@@ -123,6 +123,14 @@ class MonoSlam {
   bool removeFeature(int id);
   /// True if feature id is in the map.
   bool hasFeature(int id) const { return features_.count(id) > 0; }
+  /// True if feature id was deleted for failed matches (it is never initialised again).
+  bool retired(int id) const { return retired_.count(id) > 0; }
+
+  /// Active search: where each map feature should appear at the filter's current time (call
+  /// predict(t) first), for those predicted inside the image: the predicted pixel and the
+  /// innovation covariance S = H P H^T + sigma^2 I of a measurement with sd pixel_sigma [px].
+  /// Sorted by id. Cost O(features) (only the camera and feature blocks of P are touched).
+  std::vector<MeasurementPrediction> predictMeasurements(double pixel_sigma) const;
 
   /// Stochastic cloning: a copy of the current camera pose [r ; q] as a block of its own,
   /// fully correlated with the state, which later updates keep refining through the

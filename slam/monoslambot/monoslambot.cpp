@@ -128,4 +128,11 @@ void MonoSlamBot::process(const Frame& frame, const SE3* known_T_wc) {
   report_.candidates = classifier_.pendingCount();
 }
 
+bool MonoSlamBot::discarded(int id) const {
+  if (slam_.hasFeature(id) || bank_.tracker(id)) return false;
+  if (slam_.retired(id) || bank_.retired(id)) return true;
+  const ClassificationRecord* rec = classifier_.record(id);
+  return rec && !rec->pending() && rec->decision == MotionClass::Undecided;
+}
+
 }  // namespace slam

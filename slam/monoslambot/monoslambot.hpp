@@ -60,6 +60,18 @@ class MonoSlamBot {
     slam_.addKnownLandmark(id, p_w, P);
   }
 
+  /// Active search (image mode): propagate the map filter to time t and return where its
+  /// visible features should appear, with innovation covariances for measurements of sd
+  /// pixel_sigma [px] (MonoSlam::predictMeasurements). process() of the frame at t follows.
+  std::vector<MeasurementPrediction> predict(double t, double pixel_sigma) {
+    slam_.predict(t);
+    return slam_.predictMeasurements(pixel_sigma);
+  }
+  /// True if measurements of feature id are of no further use: deleted from the map for
+  /// failed matches, its tracker deleted, or its classification given up undecided. An image
+  /// front end may stop tracking it.
+  bool discarded(int id) const;
+
   /// One frame: predict the map filter to frame.t, route every measurement (map, tracker or
   /// classifier), update. known_T_wc: classify and track on this pose with zero covariance
   /// instead of the SLAM estimate (the `known_camera` mode of the experiments).

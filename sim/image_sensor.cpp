@@ -1,0 +1,171 @@
+#include "sim/image_sensor.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "slam/geometry/pinhole.hpp"
+
+namespace sim {
+
+namespace {
+
+slam::FrontEndOptions frontEndOptions(const SensorConfig& s) {
+  slam::FrontEndOptions o = s.frontend;
+  o.pixel_sigma_px = s.pixel_sigma;
+  o.default_search_radius_px = s.search_radius;
+  return o;
+}
+
+render::GlRendererOptions rendererOptions(const Scenario& s) {
+  render::GlRendererOptions o;
+  o.texture_seed = s.seed;
+  o.texels_per_m = s.sensor.texels_per_m;
+  return o;
+}
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+slam::GrayImage greyFromRgb(const render::RenderedImage& image) {
+  slam::GrayImage g;
+  g.width = image.width;
+  g.height = image.height;
+  const std::size_t n = static_cast<std::size_t>(image.width) * image.height;
+  g.pixels.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned r = image.rgb[3 * i], gr = image.rgb[3 * i + 1], b = image.rgb[3 * i + 2];
+    // 0.299, 0.587, 0.114 in units of 1/256 (77 + 150 + 29 = 256), rounded.
+    g.pixels[i] = static_cast<std::uint8_t>((77u * r + 150u * gr + 29u * b + 128u) >> 8);
+  }
+  return g;
+}
+
+ImageSensor::ImageSensor(const Scenario& scenario, const World& world)
+    : scenario_(scenario),
+      renderer_(std::make_unique<render::GlRenderer>(scenario.camera.intrinsics, world.staticSolids(),
+                                                     rendererOptions(scenario))),
+      frontend_(frontEndOptions(scenario.sensor)) {}
+
+ImageSensor::~ImageSensor() = default;
+
+ImageTrackTruth* ImageSensor::trackMutable(int id) {
+  const auto it = std::lower_bound(tracks_.begin(), tracks_.end(), id,
+                                   [](const std::pair<int, ImageTrackTruth>& a, int b) { return a.first < b; });
+  return it != tracks_.end() && it->first == id ? &it->second : nullptr;
+}
+
+const ImageTrackTruth* ImageSensor::track(int id) const {
+  return const_cast<ImageSensor*>(this)->trackMutable(id);
+}
+
+slam::Frame ImageSensor::measure(const World& world, int frame_index, double t, const slam::SE3& T_wc,
+                                 const std::vector<slam::MeasurementPrediction>& predictions,
+                                 const std::vector<std::pair<int, Eigen::Vector2d>>& fallback) {
+  const slam::Pinhole& cam = scenario_.camera.intrinsics;
+  auto t0 = Clock::now();
+  renderer_->render(world.scene(cam, T_wc), &image_);
+  grey_ = greyFromRgb(image_);
+  render_seconds_ += since(t0);
+
+  // Search regions in the front end's ids: the estimator's predictions first, then the
+  // fallback windows (a circle of search_radius: S = (radius / gate)^2 I).
+  std::vector<slam::SearchRegion> regions;
+  regions.reserve(predictions.size() + fallback.size());
+  for (const slam::MeasurementPrediction& p : predictions) {
+    if (p.id < kImageFeatureIdBase) continue;
+    slam::SearchRegion r;
+    r.id = p.id - kImageFeatureIdBase;
+    r.centre = p.uv;
+    r.S = p.S;
+    regions.push_back(r);
+  }
+  const double g = scenario_.sensor.search_radius / frontend_.options().gate_sigma;
+  for (const auto& [id, uv] : fallback) {
+    if (id < kImageFeatureIdBase) continue;
+    const int fid = id - kImageFeatureIdBase;
+    if (std::any_of(regions.begin(), regions.end(), [fid](const slam::SearchRegion& r) { return r.id == fid; }))
+      continue;
+    slam::SearchRegion r;
+    r.id = fid;
+    r.centre = uv;
+    r.S = Eigen::Matrix2d::Identity() * g * g;
+    regions.push_back(r);
+  }
+  t0 = Clock::now();
+  slam::Frame f = frontend_.track(grey_, frame_index, t, regions);
+  frontend_seconds_ += since(t0);
+
+  truth_.clear();
+  const auto& objects = world.objects();
+  for (slam::FeatureMeasurement& m : f.features) {
+    m.id += kImageFeatureIdBase;
+    ImageMeasurementTruth mt;
+    mt.id = m.id;
+    mt.uv = m.uv;
+    Eigen::Vector3d p_w;
+    int surface = -1;
+    const bool ok = render::pixelTruth(image_, cam, T_wc, m.uv, &p_w, &surface);
+    ImageTrackTruth* tr = trackMutable(m.id);
+    if (!tr) {  // a detection: its truth is fixed now
+      ImageTrackTruth nt;
+      nt.known = ok;
+      nt.first_frame = nt.last_frame = frame_index;
+      if (ok) {
+        nt.surface = surface;
+        nt.object = render::surfaceObject(static_cast<std::uint16_t>(surface));
+        nt.p = nt.object >= 0 ? slam::act(slam::inverse(objects[static_cast<std::size_t>(nt.object)].pose()), p_w) : p_w;
+      }
+      tracks_.emplace_back(m.id, nt);  // ids only grow: tracks_ stays sorted
+      tr = &tracks_.back().second;
+      mt.detection = true;
+    }
+    ++tr->measured;
+    tr->last_frame = frame_index;
+    mt.known = tr->known;
+    mt.object = tr->object;
+    if (tr->known) {
+      const Eigen::Vector3d now =
+          tr->object >= 0 ? slam::act(objects[static_cast<std::size_t>(tr->object)].pose(), tr->p) : tr->p;
+      mt.uv_true = slam::projectWorld(cam, T_wc, now);
+      mt.error_px = (m.uv - mt.uv_true).norm();
+      if (!mt.detection) {
+        mt.mismatch = !ok || surface != tr->surface || (p_w - now).norm() > kMismatchDistance;
+        tr->mismatched += mt.mismatch ? 1 : 0;
+      }
+    }
+    truth_.push_back(mt);
+  }
+  return f;
+}
+
+bool ImageSensor::featureState(const World& world, int id, Eigen::Matrix<double, 6, 1>* y, int* object) const {
+  const ImageTrackTruth* tr = track(id);
+  if (!tr || !tr->known) return false;
+  *object = tr->object;
+  if (tr->object < 0) {
+    y->head<3>() = tr->p;
+    y->tail<3>().setZero();
+    return true;
+  }
+  const ObjectState& o = world.objects()[static_cast<std::size_t>(tr->object)];
+  const Eigen::Vector3d p = slam::act(o.pose(), tr->p);
+  const Eigen::Vector3d r(p.x() - o.p_w.x(), p.y() - o.p_w.y(), 0.0);
+  y->head<3>() = p;
+  y->tail<3>() = Eigen::Vector3d(o.v_w.x(), o.v_w.y(), 0.0) + o.yaw_rate * Eigen::Vector3d::UnitZ().cross(r);
+  return true;
+}
+
+void ImageSensor::drop(int id) {
+  if (id >= kImageFeatureIdBase) frontend_.drop(id - kImageFeatureIdBase);
+}
+
+std::vector<std::pair<int, Eigen::Vector2d>> ImageSensor::liveTracks() const {
+  std::vector<std::pair<int, Eigen::Vector2d>> out;
+  for (const slam::FeatureTrack& t : frontend_.tracks()) out.emplace_back(t.id + kImageFeatureIdBase, t.uv);
+  return out;
+}
+
+}  // namespace sim
