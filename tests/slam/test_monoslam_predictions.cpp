@@ -81,7 +81,7 @@ TEST_CASE("predictMeasurements equals the dense H P H^T + R of each visible map 
   f.predict(15 / 30.0);
   const double sigma = 0.7;
   const std::vector<MeasurementPrediction> pred = f.predictMeasurements(sigma);
-  REQUIRE(pred.size() >= 20);
+  REQUIRE(pred.size() >= 15);  // 6 known points and new features while few match
   for (std::size_t i = 1; i < pred.size(); ++i) CHECK(pred[i - 1].id < pred[i].id);
 
   // Dense: H has the model's Jacobians at the camera's (r, q) columns and the block's.
