@@ -412,88 +412,7 @@ nlohmann::json statsJson(const std::vector<double>& v) {
   return {{"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median}, {"max", s.max}, {"n", s.n}};
 }
 
-// Quantile q of v by the nearest rank (v sorted in place).
-double quantileOf(std::vector<double>& v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())) - 1));
-  return v[std::min(k, v.size() - 1)];
-}
-
 }  // namespace
-
-nlohmann::json imageSummary(const Scenario& scenario, const RunResult& r) {
-  const slam::FrontEndOptions& fo = scenario.sensor.frontend;
-  long detections = 0, tracked = 0, no_truth = 0, mismatches = 0, beyond3 = 0;
-  std::vector<double> err_all, err_ok, axis_abs;
-  double sq_axis = 0.0;
-  const double sigma = scenario.sensor.pixel_sigma;
-  for (const ImageMeasurementRecord& m : r.image_measurements) {
-    const ImageMeasurementTruth& t = m.truth;
-    if (t.detection) {
-      ++detections;
-      no_truth += t.known ? 0 : 1;
-      continue;
-    }
-    if (!t.known) continue;
-    ++tracked;
-    err_all.push_back(t.error_px);
-    if (t.mismatch) {
-      ++mismatches;
-      continue;
-    }
-    err_ok.push_back(t.error_px);
-    const Eigen::Vector2d d = t.uv - t.uv_true;
-    sq_axis += d.squaredNorm();
-    axis_abs.push_back(std::abs(d.x()));
-    axis_abs.push_back(std::abs(d.y()));
-    beyond3 += d.squaredNorm() > 9.0 * sigma * sigma ? 1 : 0;  // outside the claimed 3-sigma circle
-  }
-  auto errJson = [](std::vector<double> v) -> nlohmann::json {
-    if (v.empty()) return nullptr;
-    double ss = 0.0;
-    for (double e : v) ss += e * e;
-    const double rms = std::sqrt(ss / static_cast<double>(v.size()));
-    return {{"median", quantileOf(v, 0.5)}, {"p95", quantileOf(v, 0.95)}, {"rms", rms}, {"max", v.back()}, {"n", v.size()}};
-  };
-  const long ok = static_cast<long>(err_ok.size());
-  std::vector<double> lengths, measured;
-  long on_objects = 0, tracks_known = 0, tracks_mismatched = 0;
-  for (const ImageTrackRecord& t : r.image_tracks) {
-    lengths.push_back(t.truth.last_frame - t.truth.first_frame + 1);
-    measured.push_back(t.truth.measured);
-    tracks_known += t.truth.known ? 1 : 0;
-    on_objects += t.truth.object >= 0 ? 1 : 0;
-    tracks_mismatched += t.truth.mismatched > 0 ? 1 : 0;
-  }
-  double mean_len = 0.0;
-  for (double l : lengths) mean_len += l / static_cast<double>(lengths.size());
-  nlohmann::json j;
-  j["frontend"] = {{"method", fo.method == slam::SearchMethod::kKlt ? "klt" : "active"},
-                   {"max_features", fo.max_features},
-                   {"claimed_sigma_px", sigma}};
-  j["measurements"] = {{"detections", detections}, {"detections_without_truth", no_truth}, {"tracked", tracked}};
-  j["mismatch"] = {{"count", mismatches},
-                   {"rate", tracked ? nanToNull(static_cast<double>(mismatches) / tracked) : nullptr},
-                   {"definition", "tracked pixel shows another surface or a point more than 5 cm from the track's"}};
-  j["error_px"] = {{"all_tracked", errJson(err_all)}, {"matched", errJson(err_ok)}};
-  // Per-axis sd of the matched errors: RMS and a robust estimate (1.4826 x median |error|),
-  // to set the sd the filter assumes (docs/image-mode.md).
-  j["sigma_per_axis_px"] = {
-      {"rms", ok ? nanToNull(std::sqrt(sq_axis / (2.0 * ok))) : nullptr},
-      {"robust", axis_abs.empty() ? nullptr : nanToNull(1.4826 * quantileOf(axis_abs, 0.5))},
-      {"outside_claimed_3sigma", ok ? nanToNull(static_cast<double>(beyond3) / ok) : nullptr}};
-  j["tracks"] = {{"count", r.image_tracks.size()},
-                 {"with_truth", tracks_known},
-                 {"on_moving_objects", on_objects},
-                 {"with_a_mismatch", tracks_mismatched},
-                 {"length_frames", lengths.empty() ? nlohmann::json(nullptr)
-                                                   : nlohmann::json({{"mean", mean_len},
-                                                                     {"median", quantileOf(lengths, 0.5)},
-                                                                     {"p90", quantileOf(lengths, 0.9)},
-                                                                     {"max", lengths.back()}})}};
-  return j;
-}
 
 nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
   nlohmann::json j;
@@ -578,7 +497,14 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
   }
   j["final_map"] = {{"landmarks", mapped}, {"converged", converged}, {"on_moving_objects", moving}};
   j["sensor"] = scenario.sensor.type == SensorConfig::Type::Image ? "image" : "projection";
-  if (r.image) j["image"] = imageSummary(scenario, r);
+  if (r.image) {
+    ImageTrackingStats st;
+    st.add(r.image_measurements, r.image_tracks, scenario.sensor.pixel_sigma);
+    j["image"] = st.json(scenario.sensor.pixel_sigma);
+    const slam::FrontEndOptions& fo = scenario.sensor.frontend;
+    j["image"]["frontend"] = {{"method", fo.method == slam::SearchMethod::kKlt ? "klt" : "active"},
+                              {"max_features", fo.max_features}};
+  }
   if (r.classified) {
     const slam::ClassifierOptions& co = scenario.estimator.classifier.options;
     j["classification"] = {
@@ -669,23 +595,8 @@ void writeRunDirectory(const Scenario& scenario, const RunResult& r, const std::
     f.close();
   }
   if (r.image) {
-    TextFile f(out.file("image_measurements.csv"));
-    f.printf("frame,id,u,v,true_u,true_v,error_px,detection,known,mismatch,object\n");
-    for (const ImageMeasurementRecord& m : r.image_measurements) {
-      const ImageMeasurementTruth& t = m.truth;
-      f.printf("%d,%d,%.6f,%.6f,%.6f,%.6f,%.6g,%d,%d,%d,%d\n", m.frame, t.id, t.uv.x(), t.uv.y(),
-               t.known ? t.uv_true.x() : NAN, t.known ? t.uv_true.y() : NAN, t.error_px, t.detection ? 1 : 0,
-               t.known ? 1 : 0, t.mismatch ? 1 : 0, t.object);
-    }
-    f.close();
-    TextFile g(out.file("image_tracks.csv"));
-    g.printf("id,known,surface,object,x,y,z,first_frame,last_frame,measured,mismatched\n");
-    for (const ImageTrackRecord& tr : r.image_tracks) {
-      const ImageTrackTruth& t = tr.truth;
-      g.printf("%d,%d,%d,%d,%.9g,%.9g,%.9g,%d,%d,%d,%d\n", tr.id, t.known ? 1 : 0, t.surface, t.object, t.p.x(), t.p.y(),
-               t.p.z(), t.first_frame, t.last_frame, t.measured, t.mismatched);
-    }
-    g.close();
+    writeFileAtomic(out.file("image_measurements.csv"), imageMeasurementsCsv(r.image_measurements));
+    writeFileAtomic(out.file("image_tracks.csv"), imageTracksCsv(r.image_tracks));
   }
   writeFileAtomic(out.file("summary.json"), runSummary(scenario, r).dump(2) + "\n");
   const double per_frame = r.estimate.empty() ? 0.0 : r.seconds / static_cast<double>(r.estimate.size());

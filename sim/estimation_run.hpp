@@ -66,18 +66,6 @@ struct TrackerTrace {
   double nees = NAN;                   ///< 6 dof
 };
 
-/// One front-end measurement of an image-mode run with its truth (image_measurements.csv).
-struct ImageMeasurementRecord {
-  int frame = 0;
-  ImageMeasurementTruth truth;
-};
-
-/// A finished or live front-end track of an image-mode run (track statistics).
-struct ImageTrackRecord {
-  int id = -1;
-  ImageTrackTruth truth;
-};
-
 /// Everything the image mode shows of one frame, for overlays (RunOptions::on_image_frame).
 /// Pointers are valid during the call only.
 struct ImageFrameView {
@@ -132,11 +120,6 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options);
 
 /// The run's figures for summary.json (deterministic: no timing).
 nlohmann::json runSummary(const Scenario& scenario, const RunResult& r);
-
-/// The image mode's figures for summary.json's "image" section: front-end error against
-/// the true projections (all tracked, and without mismatches), mismatch rate, the per-axis
-/// sd of the errors (RMS and robust), track counts and lengths.
-nlohmann::json imageSummary(const Scenario& scenario, const RunResult& r);
 
 /// Write the run's files into `dir` (complete or not at all). timing.json holds the only
 /// non-deterministic figures.

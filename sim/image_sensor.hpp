@@ -16,6 +16,7 @@
 
 #include "render/gl/gl_renderer.hpp"
 #include "sim/scenario.hpp"
+#include "sim/scoring/image_tracking.hpp"
 #include "sim/world.hpp"
 #include "slam/core/frame.hpp"
 #include "slam/frontend/feature_frontend.hpp"
@@ -25,34 +26,6 @@ namespace sim {
 /// Front-end track k is feature id kImageFeatureIdBase + k, clear of the known target's ids
 /// (0 .. targets - 1, which the projection sensor keeps measuring as a fiducial).
 constexpr int kImageFeatureIdBase = 1 << 20;
-
-/// A tracked pixel counts as a mismatch when the surface it shows is not the track's, or
-/// its surface point lies farther than this from the track's point [m].
-constexpr double kMismatchDistance = 0.05;
-
-/// What a track is, fixed at its detection.
-struct ImageTrackTruth {
-  bool known = false;           ///< the detected pixel showed a surface (false: background)
-  int surface = -1;             ///< render surface id (render::kGroundSurface, staticSurface(i), objectSurface(k))
-  int object = -1;              ///< moving object index, -1 for a static surface
-  Eigen::Vector3d p{0, 0, 0};   ///< the point: world frame (static) or the object's frame [m]
-  int first_frame = 0;
-  int last_frame = 0;           ///< last frame it was measured in
-  int measured = 0;             ///< frames it was measured in (detection included)
-  int mismatched = 0;           ///< of those after the detection, mismatches
-};
-
-/// Truth of one front-end measurement of the current frame.
-struct ImageMeasurementTruth {
-  int id = -1;                  ///< feature id (kImageFeatureIdBase + front-end id)
-  Eigen::Vector2d uv{0, 0};     ///< measured pixel [px]
-  bool detection = false;       ///< the track's first measurement
-  bool known = false;           ///< the track has a truth (ImageTrackTruth::known)
-  Eigen::Vector2d uv_true{0, 0};  ///< true projection of the track's point now [px]
-  double error_px = NAN;        ///< |uv - uv_true| [px] (NaN without truth)
-  bool mismatch = false;        ///< shows another surface or a point > kMismatchDistance away
-  int object = -1;              ///< the track's moving object, -1 static
-};
 
 class ImageSensor {
  public:

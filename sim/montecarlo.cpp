@@ -1,6 +1,7 @@
 #include "sim/montecarlo.hpp"
 
 #include "sim/scoring/classification.hpp"
+#include "sim/scoring/image_tracking.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -350,6 +351,10 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
   ClassificationCounts cls_first, cls_final, cls_all;
   int cls_runs = 0;
   double cls_alpha = kNaN;
+  // Image mode (runs with an image_measurements.csv): front-end figures pooled over runs.
+  ImageTrackingStats image_stats;
+  double claimed_sigma = kNaN;
+  nlohmann::json image_frontend = nullptr;
 
   for (const int run : spec.plannedRuns()) {  // run order: every sum below is in run order
     const fs::path dir = runs_dir / runFolderName(run);
@@ -372,6 +377,18 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
       cls_all.add(countClassifications(recs, ClassificationView::All));
       ++cls_runs;
       if (summary.contains("classification")) cls_alpha = summary["classification"].value("alpha", kNaN);
+    }
+    if (fs::is_regular_file(dir / "image_measurements.csv")) {
+      if (!summary.contains("image") || !summary["image"].contains("claimed_sigma_px"))
+        throw BatchError((dir / "summary.json").string() + ": image_measurements.csv without an 'image' section");
+      claimed_sigma = summary["image"]["claimed_sigma_px"].get<double>();
+      image_frontend = summary["image"].value("frontend", nlohmann::json(nullptr));
+      try {
+        image_stats.add(readImageMeasurementsCsv((dir / "image_measurements.csv").string()),
+                        readImageTracksCsv((dir / "image_tracks.csv").string()), claimed_sigma);
+      } catch (const std::runtime_error& e) {
+        throw BatchError(e.what());
+      }
     }
     if (gauge.is_null() && summary.contains("gauge")) gauge = summary["gauge"];
     if (summary.value("diverged", false)) {
@@ -501,6 +518,11 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
                            {"first", classificationJson(cls_first, cls_alpha)},
                            {"final", classificationJson(cls_final, cls_alpha)},
                            {"all", classificationJson(cls_all, cls_alpha)}};
+
+  if (image_stats.runs > 0) {
+    j["image"] = image_stats.json(claimed_sigma);
+    j["image"]["frontend"] = image_frontend;
+  }
 
   writeFileAtomic((fs::path(batch_dir) / "anees.csv").string(), csv);
   writeFileAtomic((fs::path(batch_dir) / "mc_summary.json").string(), j.dump(2) + "\n");
