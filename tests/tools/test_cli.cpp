@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include "sim/scoring/image_tracking.hpp"
 #include "tests/support/command.hpp"
 #include <cstdio>
 #include <filesystem>
@@ -114,6 +115,34 @@ TEST_CASE("monoslambot runs write classification.csv and the batch pools it", "[
   CHECK(r.code == 2);
   CHECK(r.out.find("estimator.classifier") != std::string::npos);
   fs::remove_all(out);
+}
+
+TEST_CASE("image-mode runs write the front end's measurements and tracks and the batch pools them", "[cli][scenario][image]") {
+  const fs::path out = scratch("image");
+  Result r = run("mc " + kScenarios + "room_static.yaml --runs 2 --jobs 2 --out " + out.string() +
+                 " --set duration=1 --set sensor.type=image");
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  for (const char* run_dir : {"run_0000", "run_0001"}) {
+    const std::vector<sim::ImageMeasurementRecord> m =
+        sim::readImageMeasurementsCsv((out / "runs" / run_dir / "image_measurements.csv").string());
+    const std::vector<sim::ImageTrackRecord> t =
+        sim::readImageTracksCsv((out / "runs" / run_dir / "image_tracks.csv").string());
+    CHECK(m.size() > 500);
+    CHECK(t.size() > 20);
+  }
+  std::ifstream s(out / "mc_summary.json");
+  std::string all((std::istreambuf_iterator<char>(s)), std::istreambuf_iterator<char>());
+  CHECK(all.find("\"image\"") != std::string::npos);
+  CHECK(all.find("\"mismatch\"") != std::string::npos);
+  // A single run prints the front end's figures.
+  const fs::path one = scratch("image_run");
+  r = run("run " + kScenarios + "room_static.yaml --out " + one.string() + " --set duration=1 --set sensor.type=image");
+  CHECK(r.code == 0);
+  CHECK(r.out.find("front end") != std::string::npos);
+  CHECK(fs::exists(one / "image_measurements.csv"));
+  fs::remove_all(out);
+  fs::remove_all(one);
 }
 
 TEST_CASE("bad arguments exit 2 with a message", "[cli][unit]") {

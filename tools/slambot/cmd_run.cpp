@@ -64,8 +64,21 @@ int runRun(const RunArgs& a) {
   std::printf("final map     %d features, %d converged, %d on moving objects\n",
               j["final_map"]["landmarks"].get<int>(), j["final_map"]["converged"].get<int>(),
               j["final_map"]["on_moving_objects"].get<int>());
+  if (j.contains("image")) {
+    const auto& im = j["image"];
+    std::printf("front end     %lld tracks (median %s frames), tracked error median %s px / p95 %s px, "
+                "mismatches %s (rate)\n",
+                im["tracks"]["count"].get<long long>(),
+                im["tracks"]["length_frames"].is_null() ? "-" : num(im["tracks"]["length_frames"]["median"], "%.0f").c_str(),
+                im["error_px"]["matched"].is_null() ? "-" : num(im["error_px"]["matched"]["median"], "%.3f").c_str(),
+                im["error_px"]["matched"].is_null() ? "-" : num(im["error_px"]["matched"]["p95"], "%.3f").c_str(),
+                num(im["mismatch"]["rate"], "%.4f").c_str());
+  }
   const double ms = r.estimate.empty() ? 0.0 : 1e3 * r.seconds / r.estimate.size();
   std::printf("filter time   %.3f ms per frame\n", ms);
+  if (r.image && !r.frames.empty())
+    std::printf("image time    render %.2f ms, front end %.2f ms per frame\n", 1e3 * r.render_seconds / r.frames.size(),
+                1e3 * r.frontend_seconds / r.frames.size());
   if (!a.out.empty()) std::printf("written       %s/\n", a.out.c_str());
   return cli::kExitOk;
 }
