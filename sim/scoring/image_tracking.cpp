@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -63,6 +64,14 @@ constexpr const char* kTracksHeader = "id,known,surface,object,x,y,z,first_frame
 void ImageTrackingStats::add(const std::vector<ImageMeasurementRecord>& measurements,
                              const std::vector<ImageTrackRecord>& tracks_in, double claimed_sigma) {
   ++runs;
+  struct Along {
+    int frame = -2;
+    Eigen::Vector2d e{0, 0};
+    Eigen::Vector2d sum{0, 0};
+    double sq = 0.0;
+    long long n = 0;
+  };
+  std::map<int, Along> along;  // per track id: last matched error and sums
   for (const ImageMeasurementRecord& m : measurements) {
     const ImageMeasurementTruth& t = m.truth;
     if (t.detection) {
@@ -83,6 +92,23 @@ void ImageTrackingStats::add(const std::vector<ImageMeasurementRecord>& measurem
     axis_abs.push_back(std::abs(d.x()));
     axis_abs.push_back(std::abs(d.y()));
     outside_3sigma += d.squaredNorm() > 9.0 * claimed_sigma * claimed_sigma ? 1 : 0;
+    Along& a = along[t.id];
+    if (a.frame == m.frame - 1) {
+      lag1_sum += a.e.dot(d);
+      lag1_sq0 += a.e.squaredNorm();
+      lag1_sq1 += d.squaredNorm();
+      lag1_pairs += 2;
+    }
+    a.frame = m.frame;
+    a.e = d;
+    a.sum += d;
+    a.sq += d.squaredNorm();
+    ++a.n;
+  }
+  for (const auto& [id, a] : along) {
+    if (a.n < 2) continue;
+    within_track_ss += std::max(0.0, a.sq - a.sum.squaredNorm() / static_cast<double>(a.n));  // >= 0 but for rounding
+    within_track_n += 2 * a.n;
   }
   for (const ImageTrackRecord& t : tracks_in) {
     ++tracks;
@@ -110,7 +136,13 @@ nlohmann::json ImageTrackingStats::json(double claimed_sigma) const {
   j["sigma_per_axis_px"] = {
       {"rms", ok ? nanToNull(std::sqrt(axis_sq / (2.0 * static_cast<double>(ok)))) : nullptr},
       {"robust", a.empty() ? nullptr : nanToNull(1.4826 * quantileSorted(a, 0.5))},
-      {"outside_claimed_3sigma", ok ? nanToNull(static_cast<double>(outside_3sigma) / static_cast<double>(ok)) : nullptr}};
+      {"outside_claimed_3sigma", ok ? nanToNull(static_cast<double>(outside_3sigma) / static_cast<double>(ok)) : nullptr},
+      {"within_track", within_track_n ? nanToNull(std::sqrt(within_track_ss / static_cast<double>(within_track_n)))
+                                      : nullptr}};
+  // A white-noise error would have lag-1 autocorrelation 0; a front end's error is mostly a
+  // slowly changing offset of each track (docs/image-mode.md).
+  j["error_lag1_autocorrelation"] =
+      lag1_pairs ? nanToNull(lag1_sum / std::sqrt(lag1_sq0 * lag1_sq1)) : nlohmann::json(nullptr);
   std::vector<double> l = track_lengths;
   std::sort(l.begin(), l.end());
   double mean = 0.0;

@@ -62,6 +62,13 @@ struct ImageTrackingStats {
   double axis_sq = 0.0;          ///< sum of squared per-axis matched errors [px^2]
   long long tracks = 0, tracks_with_truth = 0, tracks_on_objects = 0, tracks_with_mismatch = 0;
   std::vector<double> track_lengths;  ///< last - first frame + 1 [frames]
+  // Temporal structure of the matched errors along each track (per axis, both axes pooled):
+  // products of errors in consecutive frames (lag-1 autocorrelation), and per-track sums for
+  // the sd left after removing each track's mean error (what a map feature cannot absorb).
+  double lag1_sum = 0.0, lag1_sq0 = 0.0, lag1_sq1 = 0.0;
+  long long lag1_pairs = 0;
+  double within_track_ss = 0.0;   ///< sum over tracks of sum (e - mean_track)^2 [px^2]
+  long long within_track_n = 0;   ///< axis values in tracks with at least 2 matched errors
   int runs = 0;
 
   /// Add one run's records; claimed_sigma is the sd the front end claims [px] (the share of
