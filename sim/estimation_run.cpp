@@ -18,6 +18,7 @@
 #include "sim/scoring/consistency.hpp"
 #include "sim/simulate_output.hpp"
 #include "sim/simulation.hpp"
+#include "slam/geometry/plane_warp.hpp"
 #include "slam/geometry/quaternion.hpp"
 #include "slam/geometry/so3.hpp"
 #include "slam/util/rng.hpp"
@@ -253,6 +254,8 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
   slam::Frame statics, moving, image_in;
   std::vector<slam::MeasurementPrediction> predictions;
   std::vector<std::pair<int, Eigen::Vector2d>> fallback;
+  std::map<int, Eigen::Matrix2d> warps;
+  std::map<int, std::pair<slam::SE3, Eigen::Vector2d>> detected_from;  // image id -> (camera estimate, pixel)
   slam::SE3 last_pose;
   double last_t = first.t;
   using Clock = std::chrono::steady_clock;
@@ -279,7 +282,22 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
           const slam::Vec3 d = R_turn * slam::backProject(scenario.camera.intrinsics, uv);
           if (d.z() > 1e-6) fallback.emplace_back(id, slam::project(scenario.camera.intrinsics, d));
         }
-        const slam::Frame tracked = image->measure(world, f.index, f.t, f.camera.T_wc, predictions, fallback);
+        // Template warps (MonoSLAM's): each map feature's patch taken as a plane through its
+        // estimated point facing the camera it was detected from, carried to the predicted view.
+        warps.clear();
+        if (scenario.sensor.frontend.warp_template && !predictions.empty()) {
+          const slam::SE3 T_pred = filter->slam().camera().T_wc;
+          for (const slam::LandmarkEstimate& l : filter->slam().landmarks()) {
+            const auto fp = detected_from.find(l.id);
+            if (!l.euclidean || fp == detected_from.end()) continue;
+            const slam::Vec3 n = fp->second.first.t - l.p_w;
+            if (!(n.norm() > 1e-6)) continue;
+            warps[l.id] = slam::planeInducedAffine(scenario.camera.intrinsics, fp->second.first, T_pred, l.p_w, n,
+                                                   fp->second.second);
+          }
+        }
+        const slam::Frame tracked =
+            image->measure(world, f.index, f.t, f.camera.T_wc, predictions, fallback, warps);
         image_in.index = f.index;
         image_in.t = f.t;
         image_in.features.clear();
@@ -293,6 +311,10 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
       filter->process(*input, known_camera ? &f.camera.T_wc : nullptr);
       r.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
       if (image) {
+        // Where each new track was detected from: the camera estimate of its first frame.
+        if (!filter->diverged())
+          for (const ImageMeasurementTruth& mt : image->truth())
+            if (mt.detection) detected_from[mt.id] = {filter->slam().camera().T_wc, mt.uv};
         // The front end stops following what the estimator has no more use for.
         for (const auto& [id, uv] : image->liveTracks())
           if (filter->discarded(id)) image->drop(id);

@@ -63,7 +63,8 @@ const ImageTrackTruth* ImageSensor::track(int id) const {
 
 slam::Frame ImageSensor::measure(const World& world, int frame_index, double t, const slam::SE3& T_wc,
                                  const std::vector<slam::MeasurementPrediction>& predictions,
-                                 const std::vector<std::pair<int, Eigen::Vector2d>>& fallback) {
+                                 const std::vector<std::pair<int, Eigen::Vector2d>>& fallback,
+                                 const std::map<int, Eigen::Matrix2d>& warps) {
   const slam::Pinhole& cam = scenario_.camera.intrinsics;
   auto t0 = Clock::now();
   renderer_->render(world.scene(cam, T_wc), &image_);
@@ -80,6 +81,7 @@ slam::Frame ImageSensor::measure(const World& world, int frame_index, double t, 
     r.id = p.id - kImageFeatureIdBase;
     r.centre = p.uv;
     r.S = p.S;
+    if (const auto w = warps.find(p.id); w != warps.end()) r.A = w->second;
     regions.push_back(r);
   }
   const double g = scenario_.sensor.search_radius / frontend_.options().gate_sigma;

@@ -11,6 +11,7 @@
 // docs/image-mode.md.
 
 #include <Eigen/Core>
+#include <map>
 #include <memory>
 #include <vector>
 
@@ -40,9 +41,12 @@ class ImageSensor {
   /// predicted pixel, e.g. the last pixel moved by the predicted rotation) or around their
   /// last pixel. Returns the front end's measurements with feature ids, sorted by id; truth()
   /// then holds their truth, in the same order.
+  /// `warps`: for some predicted features, the predicted local view change since the
+  /// template was saved (slam::SearchRegion::A; docs/image-mode.md, "Template warping").
   slam::Frame measure(const World& world, int frame_index, double t, const slam::SE3& T_wc,
                       const std::vector<slam::MeasurementPrediction>& predictions,
-                      const std::vector<std::pair<int, Eigen::Vector2d>>& fallback);
+                      const std::vector<std::pair<int, Eigen::Vector2d>>& fallback,
+                      const std::map<int, Eigen::Matrix2d>& warps = {});
 
   const std::vector<ImageMeasurementTruth>& truth() const { return truth_; }
 
