@@ -31,9 +31,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_path(GL_HEADER_DIR GL/gl.h REQUIRED)
 # OpenCV: the image front end slam/frontend (imgproc, video), PNG files of `slambot render`
-# (imgcodecs) and reference implementations in the tests. Debian's CMake config for OpenCV comes with the whole libopencv-dev; the per-module
+# (imgcodecs), overlays and Motion-JPEG videos of viz/ (imgproc, videoio) and reference
+# implementations in the tests. Debian's CMake config for OpenCV comes with the whole libopencv-dev; the per-module
 # -dev packages suffice here.
-set(SLAMBOT_OPENCV_MODULES core imgproc imgcodecs calib3d video)
+set(SLAMBOT_OPENCV_MODULES core imgproc imgcodecs calib3d video videoio)
 find_package(OpenCV QUIET COMPONENTS ${SLAMBOT_OPENCV_MODULES})
 if(NOT OpenCV_FOUND)
   find_path(OpenCV_INCLUDE_DIRS opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
@@ -66,6 +67,12 @@ file(GLOB SLAM_FRONTEND_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/slam/front
 add_library(slam_frontend STATIC ${SLAM_FRONTEND_SOURCES})
 target_link_libraries(slam_frontend PUBLIC slam PRIVATE ${OpenCV_LIBS})
 target_include_directories(slam_frontend PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# Overlays drawn on images and videos written from them (OpenCV privately: the headers are Eigen and std only).
+file(GLOB VIZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/viz/*.cpp)
+add_library(viz STATIC ${VIZ_SOURCES})
+target_link_libraries(viz PUBLIC slam PRIVATE ${OpenCV_LIBS})
+target_include_directories(viz PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 file(GLOB_RECURSE RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/render/*.cpp)
 add_library(render STATIC ${RENDER_SOURCES})

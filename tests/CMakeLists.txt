@@ -1,12 +1,12 @@
 # One Catch2 (v2) binary with every test; ctest gets one entry per test case.
 find_package(Catch2 2 REQUIRED)
 # OpenCV (found in the top-level CMakeLists) only as a reference implementation:
-# cv::projectPoints, the chessboard corner finder, PNG reading.
+# cv::projectPoints, the chessboard corner finder, PNG reading, reading videos back.
 include(Catch)
 
 file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(slambot_tests ${TEST_SOURCES})
-target_link_libraries(slambot_tests PRIVATE sim slam_frontend box2d::box2d yaml-cpp Catch2::Catch2
+target_link_libraries(slambot_tests PRIVATE sim slam_frontend viz box2d::box2d yaml-cpp Catch2::Catch2
   nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_include_directories(slambot_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(slambot_tests PRIVATE
