@@ -87,7 +87,7 @@ add_dependencies(sim slambot_version)
 
 file(GLOB SLAMBOT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/slambot/*.cpp)
 add_executable(slambot ${SLAMBOT_CLI_SOURCES})
-target_link_libraries(slambot PRIVATE sim CLI11::CLI11 nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_link_libraries(slambot PRIVATE sim viz CLI11::CLI11 nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_include_directories(slambot PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(slambot PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 #include <string>
 
 #include "render/gl/gl_renderer.hpp"
@@ -85,4 +86,36 @@ TEST_CASE("render refuses bad frame ranges with exit 2 and writes nothing", "[cl
     CHECK(r.out.find("--frames") != std::string::npos);
     CHECK_FALSE(fs::exists(out));
   }
+}
+
+TEST_CASE("render --video runs the estimator on the images and writes the overlay video", "[cli][render][image]") {
+  const fs::path out = scratch("video");
+  slambot_test::CommandResult r = slambot_test::runSlambot(
+      "render " + kRoom + " --out " + out.string() + " --frames 20:30 --video --no-png --set estimator.type=monoslambot");
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  CHECK_FALSE(fs::exists(out / "frame_000020.png"));
+  std::ifstream j(out / "render.json");
+  const nlohmann::json meta = nlohmann::json::parse(j);
+  CHECK(meta["video"]["frames_written"] == 10);
+  CHECK(meta["estimator"] == "monoslambot");
+  // The frames read back at the camera's size; the overlay differs from the plain frame.
+  cv::VideoCapture cap((out / "video.avi").string(), cv::CAP_OPENCV_MJPEG);
+  REQUIRE(cap.isOpened());
+  int n = 0;
+  cv::Mat f;
+  while (cap.read(f)) {
+    CHECK(f.cols == 640);
+    CHECK(f.rows == 480);
+    ++n;
+  }
+  CHECK(n == 10);
+  // --video needs an estimator with SLAM: exit 2, nothing written.
+  const fs::path bad = scratch("video_bot");
+  r = slambot_test::runSlambot("render " + std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/straight.yaml --out " +
+                               bad.string() + " --frames 0:3 --video");  // estimator type bot
+  CHECK(r.code == 2);
+  CHECK(r.out.find("--video") != std::string::npos);
+  CHECK_FALSE(fs::exists(bad));
+  fs::remove_all(out);
 }

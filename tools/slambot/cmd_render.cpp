@@ -1,23 +1,30 @@
 // `slambot render`: the scenario's frames as images from the off-screen renderer: colour
 // (8-bit RGB PNG), depth (16-bit PNG in millimetres) and surface ids (16-bit PNG), with
 // render.json describing the camera, the encodings and each frame's camera pose
-// (docs/rendering.md). Written into a staging folder, renamed when complete.
+// (docs/rendering.md). With --video the scenario runs in image mode (renderer, front end,
+// estimator) and video.avi shows each frame with the estimator's features, their search
+// ellipses and roles drawn on it. Written into a staging folder, renamed when complete.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cli_common.hpp"
 #include "render/gl/gl_renderer.hpp"
+#include "sim/estimation_run.hpp"
 #include "sim/eval/trajectory.hpp"
 #include "sim/output_dir.hpp"
 #include "sim/scenario_loader.hpp"
 #include "sim/simulate_output.hpp"
 #include "sim/simulation.hpp"
 #include "slam/geometry/quaternion.hpp"
+#include "viz/overlay.hpp"
+#include "viz/video_writer.hpp"
 
 namespace {
 
@@ -26,6 +33,8 @@ struct RenderArgs {
   std::vector<std::string> overrides;
   long long seed = -1;
   bool force = false;
+  bool video = false;
+  bool pngs = true;
 };
 
 // "A:B" -> [A, B) within [0, count]; false with a message otherwise.
@@ -97,6 +106,132 @@ nlohmann::json surfaceTable(const sim::Scenario& s) {
   return t;
 }
 
+// The estimator's view of one frame as overlay features: every measurement coloured by
+// what the estimator does with it, the map's search ellipses, and map features it predicted
+// but the front end did not find.
+viz::OverlayFrame overlayOf(const sim::ImageFrameView& v, double gate_sigma, const std::string& caption) {
+  viz::OverlayFrame o;
+  o.width = v.image->width;
+  o.height = v.image->height;
+  o.rgb = v.image->rgb.data();
+  o.frame = v.frame;
+  o.t = v.t;
+  o.caption = caption;
+  std::map<int, const slam::MeasurementPrediction*> pred;
+  for (const slam::MeasurementPrediction& p : *v.predictions) pred[p.id] = &p;
+  const slam::MonoSlamBot& f = *v.filter;
+  auto roleOf = [&](int id) {
+    if (id < v.targets) return viz::FeatureRole::KnownTarget;
+    if (f.slam().hasFeature(id)) return viz::FeatureRole::Static;
+    if (f.trackers().tracker(id)) return viz::FeatureRole::Moving;
+    if (f.classifier().record(id)) return viz::FeatureRole::Undecided;
+    return viz::FeatureRole::Candidate;
+  };
+  std::set<int> measured;
+  for (const slam::FeatureMeasurement& m : v.measurements->features) {
+    viz::OverlayFeature of;
+    of.id = m.id >= sim::kImageFeatureIdBase ? m.id - sim::kImageFeatureIdBase : m.id;
+    of.uv = m.uv;
+    of.measured = true;
+    of.role = roleOf(m.id);
+    of.gate_sigma = gate_sigma;
+    if (const auto it = pred.find(m.id); it != pred.end()) {
+      of.has_region = true;
+      of.centre = it->second->uv;
+      of.S = it->second->S;
+    }
+    measured.insert(m.id);
+    o.features.push_back(of);
+  }
+  for (const slam::MeasurementPrediction& p : *v.predictions) {
+    if (measured.count(p.id) || p.id < v.targets) continue;
+    viz::OverlayFeature of;
+    of.id = p.id >= sim::kImageFeatureIdBase ? p.id - sim::kImageFeatureIdBase : p.id;
+    of.uv = p.uv;
+    of.role = viz::FeatureRole::Lost;
+    of.has_region = true;
+    of.centre = p.uv;
+    of.S = p.S;
+    of.gate_sigma = gate_sigma;
+    o.features.push_back(of);
+  }
+  return o;
+}
+
+// --video: the scenario in image mode up to frame end; frames [first, end) go into
+// video.avi with overlays (and, unless --no-png, into PNGs as without --video).
+int runVideo(const RenderArgs& a, sim::Scenario s, int first, int end) {
+  s.sensor.type = sim::SensorConfig::Type::Image;
+  if (s.estimator.type == sim::EstimatorConfig::Type::Bot) {
+    std::cerr << "slambot render: --video runs the scenario's estimator on rendered images; estimator type 'bot' has "
+                 "no SLAM to run there (use monoslam, monoslambot or oracle, e.g. --set estimator.type=monoslam)\n";
+    return cli::kExitBadInput;
+  }
+  const std::string hash = sim::scenarioHash(s);
+  s.duration = (end - 1 + 0.5) / s.camera.frame_rate;  // frames 0 .. end - 1
+  try {
+    sim::StagedDirectory dir(a.out, a.force);
+    viz::VideoWriter video(dir.file("video.avi"), s.camera.intrinsics.width, s.camera.intrinsics.height,
+                           s.camera.frame_rate);
+    nlohmann::json frames = nlohmann::json::array();
+    sim::RunOptions ro;
+    cli::Progress progress("render " + s.name + " (image mode, video): frame");
+    const std::string caption = s.name + "  " + sim::estimatorTypeName(s.estimator.type);
+    ro.progress = [&](int done, int total) { progress(done, total); };
+    ro.on_image_frame = [&](const sim::ImageFrameView& v) {
+      if (v.frame < first) return;
+      const render::RenderedImage& img = *v.image;
+      video.write(viz::drawOverlay(overlayOf(v, s.sensor.frontend.gate_sigma, caption)));
+      if (!a.pngs) return;
+      cv::Mat rgb(img.height, img.width, CV_8UC3, const_cast<std::uint8_t*>(img.rgb.data())), bgr;
+      cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+      writePng(dir.file(frameName("frame", v.frame)), bgr);
+      writePng(dir.file(frameName("depth", v.frame)), depthMillimetres(img));
+      writePng(dir.file(frameName("id", v.frame)),
+               cv::Mat(img.height, img.width, CV_16UC1, const_cast<std::uint16_t*>(img.id.data())));
+      frames.push_back({{"index", v.frame},
+                        {"t", v.t},
+                        {"colour", frameName("frame", v.frame)},
+                        {"depth", frameName("depth", v.frame)},
+                        {"id", frameName("id", v.frame)}});
+    };
+    const sim::RunResult r = sim::runEstimator(s, ro);
+    video.close();
+    const slam::Pinhole& c = s.camera.intrinsics;
+    nlohmann::json j;
+    j["scenario"] = s.name;
+    j["scenario_hash"] = hash;
+    j["seed"] = s.seed;
+    j["version"] = sim::versionString();
+    j["estimator"] = sim::estimatorTypeName(s.estimator.type);
+    j["camera"] = {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"width", c.width}, {"height", c.height},
+                   {"pixel_centres", "integer: pixel (0, 0) covers [-0.5, 0.5) x [-0.5, 0.5), v down"}};
+    j["video"] = {{"file", "video.avi"},
+                  {"encoding", "Motion-JPEG in AVI"},
+                  {"frames_written", video.framesWritten()},
+                  {"legend", "green mapped, red tracked (moving), grey being classified / undecided, yellow "
+                             "candidate, blue known target, magenta predicted but not found; ellipses: the "
+                             "gate of the active search (docs/rendering.md)"}};
+    j["diverged"] = r.diverged;
+    if (r.diverged) j["diverged_frame"] = r.diverged_frame;
+    j["frames"] = {{"first", first}, {"end", end}, {"list", frames}};
+    sim::writeFileAtomic(dir.file("render.json"), j.dump(2) + "\n");
+    dir.commit();
+    std::printf("scenario      %s (hash %s, seed %llu), estimator %s on rendered images\n", s.name.c_str(),
+                hash.c_str(), static_cast<unsigned long long>(s.seed), sim::estimatorTypeName(s.estimator.type));
+    std::printf("video         frames %d to %d (%d) at %d x %d%s\n", first, end - 1, video.framesWritten(), c.width,
+                c.height, r.diverged ? " (the filter diverged: later frames show no estimate)" : "");
+    std::printf("written       %s/\n", a.out.c_str());
+  } catch (const sim::OutputError& e) {
+    std::cerr << "slambot render: " << e.what() << "\n";
+    return cli::kExitFailure;
+  } catch (const std::runtime_error& e) {
+    std::cerr << "slambot render: " << e.what() << "\n";
+    return cli::kExitFailure;
+  }
+  return cli::kExitOk;
+}
+
 int runRender(const RenderArgs& a) {
   sim::Scenario s;
   if (!cli::loadOrReport(a.file, a.overrides, &s)) return cli::kExitBadInput;
@@ -109,6 +244,7 @@ int runRender(const RenderArgs& a) {
       return cli::kExitBadInput;
     }
   }
+  if (a.video) return runVideo(a, s, first, end);
   try {
     sim::StagedDirectory dir(a.out, a.force);
     sim::Simulation run(s, 0);
@@ -183,6 +319,10 @@ const cli::RegisterCommand kRender(25, [](CLI::App& app) -> std::function<int()>
   c->add_option("--seed", a->seed, "Seed replacing the scenario's seed")->check(CLI::NonNegativeNumber);
   c->add_option("--set", a->overrides, "Override a value: key.path=value (repeatable)");
   c->add_flag("--force", a->force, "Replace an existing output folder once the new one is complete");
+  c->add_flag("--video", a->video,
+              "Run the scenario's estimator on the rendered images and write video.avi with the features, their "
+              "search ellipses and roles drawn on each frame");
+  c->add_flag("!--no-png", a->pngs, "With --video: write the video only, no PNG frames");
   return [a, c]() { return *c ? runRender(*a) : -1; };
 });
 
