@@ -64,6 +64,7 @@ const ClassificationRecord& FeatureClassifier::observe(int id, int frame, const 
     Candidate c;
     c.rec.id = id;
     c.rec.attempt = next_attempt_[id];
+    if (c.rec.attempt > 0) c.rec.cause = next_cause_[id];
     c.rec.first_frame = frame;
     it = current_.emplace(id, std::move(c)).first;
   }
@@ -240,11 +241,12 @@ bool FeatureClassifier::keyframeInUse(int keyframe) const {
   return false;
 }
 
-void FeatureClassifier::restart(int id) {
+void FeatureClassifier::restart(int id, const std::string& cause) {
   const auto it = current_.find(id);
   if (it == current_.end()) return;
   closed_.push_back(it->second.rec);
   next_attempt_[id] = it->second.rec.attempt + 1;
+  next_cause_[id] = cause;
   current_.erase(it);
 }
 

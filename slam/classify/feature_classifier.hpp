@@ -44,6 +44,9 @@ struct ClassifierOptions {
 struct ClassificationRecord {
   int id = -1;
   int attempt = 0;              ///< 0 at first sight, then one more per re-test
+  /// Why this attempt: empty for the first, else the cause given to restart() ("inconsistent":
+  /// the map's consistency watch; "stale": a static decision that waited too long for the map).
+  std::string cause;
   int first_frame = -1;         ///< frame of the first ray
   int last_frame = -1;          ///< frame of the last observation
   int decision_frame = -1;      ///< frame of the decision, or of giving up; -1 while pending
@@ -84,7 +87,7 @@ class FeatureClassifier {
 
   /// Classify feature id again from its next observation on (its current record is kept in
   /// the history): for a map feature whose innovations turned inconsistent.
-  void restart(int id);
+  void restart(int id, const std::string& cause = "inconsistent");
   /// The current decision for id (Undecided for an unknown id).
   MotionClass decision(int id) const;
   /// The current record of id, or nullptr.
@@ -124,6 +127,7 @@ class FeatureClassifier {
   std::map<int, Candidate> current_;
   std::vector<ClassificationRecord> closed_;
   std::map<int, int> next_attempt_;
+  std::map<int, std::string> next_cause_;
 };
 
 }  // namespace slam

@@ -97,8 +97,10 @@ void MonoSlam::update(const Frame& frame) {
   // Predict every feature; measurements of the visible ones.
   std::vector<Measurement> z;
   std::vector<int> z_ids;
+  std::vector<Eigen::Vector2d> z_white;  // whitened innovations for the consistency watch
   std::vector<Eigen::Vector2d> occupied;
   for (auto& [id, f] : features_) {
+    if (f.suspended) continue;
     LandmarkPrediction pr;
     const LandmarkModel& model = landmarkModel(f.kind);
     if (!model.predict(cam_, T, state_.segment(f.block), &pr)) continue;
@@ -114,6 +116,13 @@ void MonoSlam::update(const Frame& frame) {
     m.R = Eigen::Matrix2d::Identity() * it->second->sigma * it->second->sigma;
     m.H = {{camera_block_, 0, pr.J_uv_cam}, {f.block, 0, pr.J_uv_x}};
     m.tag = id;
+    if (options_.consistency_window > 0 && !f.known) {
+      const Eigen::LLT<Eigen::Matrix2d> llt(innovationCovariance(f, pr, it->second->sigma));
+      z_white.push_back(llt.info() == Eigen::Success ? Eigen::Vector2d(llt.matrixL().solve(m.innovation))
+                                                     : Eigen::Vector2d::Constant(NAN));
+    } else {
+      z_white.push_back(Eigen::Vector2d::Zero());
+    }
     z.push_back(std::move(m));
     z_ids.push_back(id);
   }
@@ -133,16 +142,19 @@ void MonoSlam::update(const Frame& frame) {
     if (ur.accepted_flags[i]) ++features_[z_ids[i]].matched;
   if (options_.consistency_window > 0) {
     const std::size_t w = static_cast<std::size_t>(options_.consistency_window);
-    const double limit = chiSquareQuantile(options_.consistency_probability, 2 * options_.consistency_window);
+    const bool mean = options_.consistency_statistic == MonoSlamOptions::ConsistencyStatistic::MeanInnovation;
+    const double limit = chiSquareQuantile(options_.consistency_probability, mean ? 2 : 2 * options_.consistency_window);
     for (std::size_t i = 0; i < z_ids.size(); ++i) {
       MapFeature& f = features_[z_ids[i]];
       if (f.known) continue;
-      f.recent_chi2.push_back(ur.chi2[i]);
-      if (f.recent_chi2.size() > w) f.recent_chi2.erase(f.recent_chi2.begin());
-      if (f.recent_chi2.size() < w) continue;
-      double sum = 0.0;
-      for (double c : f.recent_chi2) sum += c;
-      if (!(sum <= limit)) report_.inconsistent.push_back(z_ids[i]);
+      f.recent_z.push_back(z_white[i]);
+      if (f.recent_z.size() > w) f.recent_z.erase(f.recent_z.begin());
+      if (f.recent_z.size() < w) continue;
+      Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+      double sum_sq = 0.0;
+      for (const Eigen::Vector2d& zk : f.recent_z) sum += zk, sum_sq += zk.squaredNorm();
+      const double T = mean ? sum.squaredNorm() / static_cast<double>(w) : sum_sq;
+      if (!(T <= limit)) report_.inconsistent.push_back(z_ids[i]);
     }
   }
   normaliseQuaternion();
@@ -154,7 +166,7 @@ void MonoSlam::update(const Frame& frame) {
   // predicted matches after a trial period). Known-target points stay.
   for (auto it = features_.begin(); it != features_.end();) {
     const MapFeature& f = it->second;
-    if (!f.known && f.predicted >= options_.judge_after &&
+    if (!f.known && !f.suspended && f.predicted >= options_.judge_after &&
         f.matched < options_.min_match_ratio * f.predicted) {
       state_.removeBlock(f.block);
       retired_.insert(it->first);
@@ -179,26 +191,50 @@ std::vector<MeasurementPrediction> MonoSlam::predictMeasurements(double pixel_si
   std::vector<MeasurementPrediction> out;
   if (diverged()) return out;
   const CameraPoseQ T = cameraPoseQ();
-  const auto P = state_.P();
-  const int c = state_.block(camera_block_).offset;  // (r, q) are the first 7 components
-  const Eigen::Matrix<double, 7, 7> P_cc = P.block<7, 7>(c, c);
   for (const auto& [id, f] : features_) {
+    if (f.suspended) continue;  // tracked like a candidate while it is classified again
     LandmarkPrediction pr;
     if (!landmarkModel(f.kind).predict(cam_, T, state_.segment(f.block), &pr)) continue;
     if (!inImage(cam_, pr.uv, options_.image_margin_px)) continue;
-    const StateBlock& b = state_.block(f.block);
-    // S = Jc Pcc Jc^T + Jc Pcf Jf^T + (Jc Pcf Jf^T)^T + Jf Pff Jf^T + sigma^2 I.
-    const Eigen::Matrix2d cross = pr.J_uv_cam * P.block(c, b.offset, 7, b.size) * pr.J_uv_x.transpose();
     MeasurementPrediction m;
     m.id = id;
     m.uv = pr.uv;
-    m.S = pr.J_uv_cam * P_cc * pr.J_uv_cam.transpose() + cross + cross.transpose() +
-          pr.J_uv_x * P.block(b.offset, b.offset, b.size, b.size) * pr.J_uv_x.transpose() +
-          Eigen::Matrix2d::Identity() * pixel_sigma * pixel_sigma;
-    m.S = 0.5 * (m.S + m.S.transpose());
+    m.S = innovationCovariance(f, pr, pixel_sigma);
     out.push_back(m);
   }
   return out;
+}
+
+Eigen::Matrix2d MonoSlam::innovationCovariance(const MapFeature& f, const LandmarkPrediction& pr, double sigma) const {
+  const auto P = state_.P();
+  const int c = state_.block(camera_block_).offset;  // (r, q) are the first 7 components
+  const StateBlock& b = state_.block(f.block);
+  // S = Jc Pcc Jc^T + Jc Pcf Jf^T + (Jc Pcf Jf^T)^T + Jf Pff Jf^T + sigma^2 I.
+  const Eigen::Matrix2d cross = pr.J_uv_cam * P.block(c, b.offset, 7, b.size) * pr.J_uv_x.transpose();
+  Eigen::Matrix2d S = pr.J_uv_cam * P.block<7, 7>(c, c) * pr.J_uv_cam.transpose() + cross + cross.transpose() +
+                      pr.J_uv_x * P.block(b.offset, b.offset, b.size, b.size) * pr.J_uv_x.transpose() +
+                      Eigen::Matrix2d::Identity() * sigma * sigma;
+  return 0.5 * (S + S.transpose());
+}
+
+bool MonoSlam::suspend(int id) {
+  const auto it = features_.find(id);
+  if (it == features_.end() || it->second.known) return false;
+  it->second.suspended = true;
+  return true;
+}
+
+bool MonoSlam::resume(int id) {
+  const auto it = features_.find(id);
+  if (it == features_.end() || !it->second.suspended) return false;
+  it->second.suspended = false;
+  it->second.recent_z.clear();
+  return true;
+}
+
+bool MonoSlam::suspended(int id) const {
+  const auto it = features_.find(id);
+  return it != features_.end() && it->second.suspended;
 }
 
 bool MonoSlam::removeFeature(int id) {
@@ -341,6 +377,7 @@ std::vector<LandmarkEstimate> MonoSlam::landmarks() const {
   std::vector<LandmarkEstimate> out;
   const Eigen::Vector3d r_wc = state_.segment(camera_block_).segment<3>(CameraStateIndex::r);
   for (const auto& [id, f] : features_) {
+    if (f.suspended) continue;
     LandmarkEstimate e;
     e.id = id;
     e.kind = f.kind;

@@ -51,6 +51,16 @@ struct MonoSlamOptions {
   /// chi-square(2 x window) quantile of consistency_probability. 0: off. Typical 8.
   int consistency_window = 0;
   double consistency_probability = 0.9999;  ///< of the watch's windowed sum
+  /// The watch's statistic over the window of w measurements, each innovation nu_k whitened
+  /// by the Cholesky factor of its innovation covariance, z_k = L_k^-1 nu_k (the innovations
+  /// of a consistent filter are white, so the z_k are independent N(0, I)):
+  /// - ChiSquareSum: sum_k |z_k|^2 ~ chi-square(2w). Large for any excess: a persistent
+  ///   bias, but also a single outlier or a covariance that is a little optimistic.
+  /// - MeanInnovation: |sum_k z_k|^2 / w ~ chi-square(2). A feature that moves leaves a
+  ///   persistent bias, which adds up over the window (noncentrality w |b|^2 on 2 dof instead
+  ///   of 2w), while noise and a transient average out.
+  enum class ConsistencyStatistic { ChiSquareSum, MeanInnovation };
+  ConsistencyStatistic consistency_statistic = ConsistencyStatistic::MeanInnovation;
 };
 
 /// The camera's pose, rates and pose covariance in the NEES convention of docs/geometry.md.
@@ -125,10 +135,23 @@ class MonoSlam {
   bool hasFeature(int id) const { return features_.count(id) > 0; }
   /// True if feature id was deleted for failed matches (it is never initialised again).
   bool retired(int id) const { return retired_.count(id) > 0; }
+  /// Suspend map feature id: it stays in the state (estimate and correlations, which later
+  /// updates keep refining) but its measurements are ignored, it is not judged for failed
+  /// matches, occupies no grid cell and is not watched, until resume(id) or removeFeature(id).
+  /// MonoSLAMBOT suspends a feature while it is classified again, so that its measurements
+  /// stay independent of the filter and a static verdict costs no re-initialisation.
+  /// False for an unknown id or a known-target point.
+  bool suspend(int id);
+  /// Fuse feature id's measurements again, with a fresh consistency window. False if id is
+  /// not a suspended map feature.
+  bool resume(int id);
+  /// True if feature id is in the map and suspended.
+  bool suspended(int id) const;
 
   /// Active search: where each map feature should appear at the filter's current time (call
   /// predict(t) first), for those predicted inside the image: the predicted pixel and the
   /// innovation covariance S = H P H^T + sigma^2 I of a measurement with sd pixel_sigma [px].
+  /// Suspended features are left out.
   /// Sorted by id. Cost O(features) (only the camera and feature blocks of P are touched).
   std::vector<MeasurementPrediction> predictMeasurements(double pixel_sigma) const;
 
@@ -145,6 +168,8 @@ class MonoSlam {
   int poseCloneCount() const { return static_cast<int>(clones_.size()); }
 
   CameraEstimate camera() const;
+  /// The map's features, suspended ones left out (they are not fused; MonoSLAMBOT is
+  /// deciding whether they belong to the map).
   std::vector<LandmarkEstimate> landmarks() const;
   const FrameReport& report() const { return report_; }
   const EkfState& state() const { return state_; }
@@ -162,9 +187,13 @@ class MonoSlam {
     int predicted = 0;
     int matched = 0;
     int first_frame = 0;
-    std::vector<double> recent_chi2;  // consistency watch: last measurements' chi-square, oldest first
+    bool suspended = false;
+    std::vector<Eigen::Vector2d> recent_z;  // consistency watch: last whitened innovations, oldest first
   };
   CameraPoseQ cameraPoseQ() const;
+  /// S = H P H^T + sigma^2 I of a measurement of f predicted as pr, from the camera and
+  /// feature blocks of P only.
+  Eigen::Matrix2d innovationCovariance(const MapFeature& f, const LandmarkPrediction& pr, double sigma) const;
   void normaliseQuaternion();
   void switchLinearFeatures();
   void initialiseFeatures(const Frame& frame, const std::vector<Eigen::Vector2d>& occupied);

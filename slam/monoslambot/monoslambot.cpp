@@ -43,7 +43,7 @@ void MonoSlamBot::process(const Frame& frame, const SE3* known_T_wc) {
       if (slam_.hasFeature(m.id) && oracle_(m.id) && slam_.removeFeature(m.id)) ++report_.to_trackers;
   }
   for (const FeatureMeasurement& m : frame.features) {
-    if (slam_.hasFeature(m.id)) {
+    if (slam_.hasFeature(m.id) && !slam_.suspended(m.id)) {
       slam_in_.features.push_back(m);
     } else if (bank_.tracker(m.id)) {
       moving_in_.features.push_back(m);
@@ -51,11 +51,21 @@ void MonoSlamBot::process(const Frame& frame, const SE3* known_T_wc) {
       (oracle_(m.id) ? moving_in_ : slam_in_).features.push_back(m);
     } else {
       switch (classifier_.decision(m.id)) {
-        case MotionClass::Static: slam_in_.features.push_back(m); break;
+        case MotionClass::Static:
+          if (options_.static_decision_frames > 0 && !slam_.retired(m.id) &&
+              frame.index - classifier_.record(m.id)->decision_frame > options_.static_decision_frames) {
+            classifier_.restart(m.id, "stale");
+            candidates_.push_back(&m);
+          } else {
+            slam_in_.features.push_back(m);
+          }
+          break;
         case MotionClass::Moving: moving_in_.features.push_back(m); break;
         case MotionClass::Undecided:
-          // Pending candidates are classified below; given-up ones are not used.
+          // Pending candidates are classified below; given-up ones are not used, unless a
+          // given-up re-test may return to the map.
           if (!classifier_.record(m.id) || classifier_.record(m.id)->pending()) candidates_.push_back(&m);
+          else if (restored_.count(m.id)) slam_in_.features.push_back(m);
           break;
       }
     }
@@ -95,22 +105,42 @@ void MonoSlamBot::process(const Frame& frame, const SE3* known_T_wc) {
     const ClassificationRecord& rec =
         classifier_.observe(m->id, frame.index, c.T_wc, c.P_pose, m->uv, m->sigma, correlated ? keyframe : -1);
     if (rec.decision_frame != frame.index) continue;
+    const bool suspended = slam_.suspended(m->id);  // a map feature being re-tested
+    if (suspended) suspended_since_.erase(m->id);
     if (rec.decision == MotionClass::Moving) {
       ++report_.decided_moving;
+      if (suspended) slam_.removeFeature(m->id);
       moving_in_.features.push_back(*m);
     } else if (rec.decision == MotionClass::Static) {
       ++report_.decided_static;
+      if (suspended) slam_.resume(m->id);
     } else {
       ++report_.given_up;
+      if (suspended) {
+        if (options_.restore_undecided_retests) slam_.resume(m->id);
+        else slam_.removeFeature(m->id);
+      } else if (rec.attempt > 0 && options_.restore_undecided_retests) {
+        restored_.insert(m->id);
+      }
     }
   }
-  // Map features whose innovations stay inconsistent: out of the map, classified again.
+  // Map features whose innovations stay inconsistent: suspended (or out of the map), classified again.
   if (!oracle_ && options_.retest_inconsistent) {
     for (int id : slam_.report().inconsistent) {
-      if (slam_.removeFeature(id)) {
+      if (options_.suspend_retested ? slam_.suspend(id) : slam_.removeFeature(id)) {
+        if (options_.suspend_retested) suspended_since_[id] = frame.index;
         classifier_.restart(id);
         ++report_.retested;
       }
+    }
+  }
+  // Suspended too long (a re-test that stalls, out of view): out of the map.
+  for (auto it = suspended_since_.begin(); it != suspended_since_.end();) {
+    if (frame.index - it->second >= options_.max_suspended_frames) {
+      slam_.removeFeature(it->first);
+      it = suspended_since_.erase(it);
+    } else {
+      ++it;
     }
   }
   // Trackers ride on the camera: the ego-motion since the previous frame, then the update.
@@ -132,7 +162,7 @@ bool MonoSlamBot::discarded(int id) const {
   if (slam_.hasFeature(id) || bank_.tracker(id)) return false;
   if (slam_.retired(id) || bank_.retired(id)) return true;
   const ClassificationRecord* rec = classifier_.record(id);
-  return rec && !rec->pending() && rec->decision == MotionClass::Undecided;
+  return rec && !rec->pending() && rec->decision == MotionClass::Undecided && !restored_.count(id);
 }
 
 }  // namespace slam

@@ -3,11 +3,14 @@
 // and the classifier between them. Every new feature is a candidate until the classifier
 // decides; static ones may enter the map, moving ones get a tracker that rides on the SLAM
 // camera, undecided ones keep collecting rays up to a limit. A map feature whose innovations
-// turn persistently inconsistent is taken out of the map and classified again (an object that
-// starts to move). docs/classification.md, section "MonoSLAMBOT".
+// turn persistently inconsistent is suspended and classified again (an object that starts to
+// move): static, it is fused again; moving, it leaves the map. docs/classification.md,
+// section "MonoSLAMBOT".
 
 #include <functional>
+#include <map>
 #include <optional>
+#include <set>
 
 #include "slam/bot/tracker_bank.hpp"
 #include "slam/classify/feature_classifier.hpp"
@@ -22,6 +25,25 @@ struct MonoSlamBotOptions {
   TrackerBankOptions trackers;
   /// Take map features the consistency watch flags out of the map and classify them again.
   bool retest_inconsistent = true;
+  /// While a flagged map feature is classified again it stays in the map suspended
+  /// (MonoSlam::suspend: kept in the state, not fused), so that a static verdict restores it
+  /// with its estimate and correlations; a moving verdict removes it. false: it leaves the
+  /// map at once and a static verdict initialises it again from one pixel.
+  bool suspend_retested = true;
+  /// Frames a feature may stay suspended: a re-test still pending after them (the feature
+  /// left the view, typically) ends with the feature's removal from the map, as without
+  /// suspension. Typical: the classifier's max_frames (90).
+  int max_suspended_frames = 90;
+  /// A re-test that ends undecided (given up after max_frames) returns the feature to the
+  /// map: it was mapped, and the re-test found no motion. With suspend_retested it is
+  /// resumed, otherwise initialised again when MonoSLAM has room. false: it is dropped.
+  bool restore_undecided_retests = false;
+  /// A feature decided static enters the map when MonoSLAM has room for it (a free grid
+  /// cell), which may be long after the rays it was decided on. One still outside the map
+  /// this many frames after its decision is classified again first (cause "stale"): the
+  /// object may have started to move. 0: a static decision never lapses. Typical 240 (8 s
+  /// at 30 Hz; shorter lapses thin the map: docs/results.md).
+  int static_decision_frames = 240;
   /// Correlated rays: the classifier's rays come from keyframes whose poses are cloned into
   /// the map filter (MonoSlam::addPoseClone), so that the test has the joint covariance of
   /// the poses (errors of nearby SLAM poses are nearly equal). false: each ray with its own
@@ -37,7 +59,7 @@ struct MonoSlamBotReport {
   int decided_static = 0;      ///< classifications that ended static in this frame
   int decided_moving = 0;      ///< ... moving
   int given_up = 0;            ///< ... undecided for good
-  int retested = 0;            ///< map features taken out of the map for a new classification
+  int retested = 0;            ///< map features suspended (or taken out of the map) for a new classification
   int to_trackers = 0;         ///< map features handed to a tracker (oracle: truth says moving now)
   bool keyframe = false;       ///< a keyframe (pose clone) was taken in this frame
 };
@@ -106,6 +128,8 @@ class MonoSlamBot {
   std::vector<int> keyframes_;  // pose-clone handles, oldest first
   Vec3 last_keyframe_position_ = Vec3::Zero();
   std::vector<const FeatureMeasurement*> candidates_;
+  std::map<int, int> suspended_since_;  // suspended map features: frame of the suspension
+  std::set<int> restored_;  // re-tests given up undecided, allowed back into the map (no suspension)
 };
 
 }  // namespace slam

@@ -129,15 +129,16 @@ TEST_CASE("an object that starts to move leaves the map for trackers", "[classif
   // scenarios/start_moving.yaml, 4 runs (seed 4): the cart stands still for 8 s, its features
   // are classified static and mapped; when it rolls, the consistency watch takes them out of
   // the map and the classifier calls them moving. Measured with 10 runs: 156 first
-  // classifications static, 65 re-tests (42 moving, 23 undecided, none static), one cart
-  // feature in a final map, camera ANEES in band 0.92.
+  // classifications static, no cart feature in a final map, camera ANEES in band 0.954 (with
+  // suspended re-tests, the mean-innovation watch and static decisions lapsing after 240
+  // frames; without the lapse two cart features were mapped late on stale static decisions).
   const Batch b = runBatch(load("start_moving.yaml", {}), 4, true);
   int first_static = 0, retests = 0, retest_moving = 0, retest_static = 0, mapped_cart = 0;
   for (const sim::RunResult& r : b.results) {
     for (const sim::ClassifiedFeature& f : r.classification) {
       if (f.object != 0) continue;
       if (f.rec.attempt == 0 && f.rec.decision == slam::MotionClass::Static) ++first_static;
-      if (f.rec.attempt > 0) {
+      if (f.rec.attempt > 0 && f.rec.cause == "inconsistent") {  // the watch's re-tests, not lapsed decisions
         ++retests;
         retest_moving += f.rec.decision == slam::MotionClass::Moving ? 1 : 0;
         retest_static += f.rec.decision == slam::MotionClass::Static ? 1 : 0;
