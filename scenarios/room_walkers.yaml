@@ -93,9 +93,11 @@ estimator:
   # comparison): rays 0.3 m of camera travel apart, because a walker's own motion turns its
   # rays as fast as the camera's does and rays taken after little travel nearly meet;
   # alpha 0.001, as the scene has six times more static features than moving ones; a
-  # 15-frame consistency watch at 0.999 for mapped features that start to misbehave.
+  # consistency watch on mapped features (the mean innovation over 8 frames at 0.99: a
+  # feature that starts to misbehave is suspended from the map and classified again; 20 runs
+  # gave 0.75 of frames in band with it, 0.63 with 15 frames at 0.999).
   classifier:
     alpha: 0.001
     min_baseline: 0.3
-    consistency_window: 15
-    consistency_probability: 0.999
+    consistency_window: 8
+    consistency_probability: 0.99
