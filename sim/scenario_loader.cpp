@@ -936,6 +936,9 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
     c->integer("max_keyframes", e.classifier.max_keyframes, 3);
     c->integer("consistency_window", o.consistency_window, 1);
     c->number("consistency_probability", o.consistency_probability, exclusive(0, 1));
+    using CS = slam::MonoSlamOptions::ConsistencyStatistic;
+    c->choice<CS>("consistency_statistic", o.consistency_statistic,
+                  {{"mean_innovation", CS::MeanInnovation}, {"chi_square_sum", CS::ChiSquareSum}});
     c->finish();
   }
   if (auto t = r.section("trackers")) {

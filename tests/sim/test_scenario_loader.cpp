@@ -634,3 +634,18 @@ TEST_CASE("estimator.trackers: type bot turns them on with the known camera; sec
     CHECK(d.message.find("sigma_acc") != std::string::npos);
   }
 }
+
+TEST_CASE("the consistency watch statistic is read from estimator.classifier", "[scenario][unit]") {
+  const std::string file = std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/room_walkers.yaml";
+  using CS = slam::MonoSlamOptions::ConsistencyStatistic;
+  sim::LoadResult lr = sim::loadScenarioFile(file, {"estimator.type=monoslambot"});
+  REQUIRE(lr.ok());
+  CHECK(lr.scenario->estimator.monoslam.consistency_statistic == CS::MeanInnovation);
+  CHECK(lr.scenario->estimator.monoslam.consistency_window == 8);
+  lr = sim::loadScenarioFile(file, {"estimator.classifier.consistency_statistic=chi_square_sum"});
+  REQUIRE(lr.ok());
+  CHECK(lr.scenario->estimator.monoslam.consistency_statistic == CS::ChiSquareSum);
+  lr = sim::loadScenarioFile(file, {"estimator.classifier.consistency_statistic=median"});
+  REQUIRE_FALSE(lr.ok());
+  CHECK(sim::formatDiagnostic(lr.errors.front()).find("mean_innovation") != std::string::npos);
+}
