@@ -5,6 +5,7 @@
 #include <cstdarg>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 namespace fs = std::filesystem;
 
@@ -95,6 +96,29 @@ void writeFileAtomic(const std::string& path, const std::string& contents) {
     fs::remove(tmp, ec);
     throw OutputError(path + ": cannot rename the written file into place");
   }
+}
+
+std::vector<CsvRow> readCsvRows(const std::string& path, std::size_t columns, const std::string& what) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(path + ":1: empty file, expected the " + what + " header");
+  std::vector<CsvRow> rows;
+  int lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty()) continue;
+    CsvRow r;
+    r.line = lineno;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) r.cells.push_back(cell);
+    if (r.cells.size() != columns)
+      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": expected " + std::to_string(columns) +
+                               " columns, got " + std::to_string(r.cells.size()));
+    rows.push_back(std::move(r));
+  }
+  return rows;
 }
 
 }  // namespace sim

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace sim {
 
@@ -61,5 +62,17 @@ class TextFile {
 
 /// Write a whole text file atomically: to "<path>.tmp" and rename.
 void writeFileAtomic(const std::string& path, const std::string& contents);
+
+/// One data row of a CSV file our writers wrote: its line number (1 is the header) and cells.
+struct CsvRow {
+  int line = 0;
+  std::vector<std::string> cells;
+};
+
+/// The data rows of a comma-separated file with a header line (skipped) and `columns` cells
+/// per row (no quoting: our files never need it); empty lines are skipped. Throws
+/// std::runtime_error "path:line: ..." for a missing file, a missing header (naming `what`)
+/// or a row with another number of cells.
+std::vector<CsvRow> readCsvRows(const std::string& path, std::size_t columns, const std::string& what);
 
 }  // namespace sim

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sim/output_dir.hpp"
 #include "sim/simulate_output.hpp"
 
 namespace sim {
@@ -116,22 +117,9 @@ std::string classificationRow(const ClassifiedFeature& f) {
 }
 
 std::vector<ClassifiedFeature> readClassificationCsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(path + ":1: empty file, expected the classification.csv header");
   std::vector<ClassifiedFeature> out;
-  int lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty()) continue;
-    std::vector<std::string> v;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) v.push_back(cell);
-    if (v.size() != classificationColumns().size())
-      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": expected " +
-                               std::to_string(classificationColumns().size()) + " columns, got " + std::to_string(v.size()));
+  for (const CsvRow& row : readCsvRows(path, classificationColumns().size(), "classification.csv")) {
+    const std::vector<std::string>& v = row.cells;
     try {
       ClassifiedFeature f;
       f.rec.id = std::stoi(v[0]);
@@ -154,7 +142,7 @@ std::vector<ClassifiedFeature> readClassificationCsv(const std::string& path) {
       f.rec.threshold = std::stod(v[16]);
       out.push_back(f);
     } catch (const std::exception&) {
-      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": malformed classification row");
+      throw std::runtime_error(path + ":" + std::to_string(row.line) + ": malformed classification row");
     }
   }
   return out;

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sim/output_dir.hpp"
 #include "sim/simulate_output.hpp"
 
 namespace sim {
@@ -30,28 +31,6 @@ nlohmann::json errorJson(std::vector<double> v) {
           {"rms", std::sqrt(ss / static_cast<double>(v.size()))},
           {"max", v.back()},
           {"n", v.size()}};
-}
-
-std::vector<std::vector<std::string>> readRows(const std::string& path, std::size_t columns, const char* what) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(path + ":1: empty file, expected the " + std::string(what) + " header");
-  std::vector<std::vector<std::string>> rows;
-  int lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty()) continue;
-    std::vector<std::string> v;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) v.push_back(cell);
-    if (v.size() != columns)
-      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": expected " + std::to_string(columns) +
-                               " columns, got " + std::to_string(v.size()));
-    rows.push_back(std::move(v));
-  }
-  return rows;
 }
 
 double number(const std::string& s) { return s == "nan" || s == "-nan" ? NAN : std::stod(s); }
@@ -186,9 +165,8 @@ std::string imageTracksCsv(const std::vector<ImageTrackRecord>& tracks) {
 
 std::vector<ImageMeasurementRecord> readImageMeasurementsCsv(const std::string& path) {
   std::vector<ImageMeasurementRecord> out;
-  int lineno = 1;
-  for (const auto& v : readRows(path, 11, "image_measurements.csv")) {
-    ++lineno;
+  for (const CsvRow& row : readCsvRows(path, 11, "image_measurements.csv")) {
+    const std::vector<std::string>& v = row.cells;
     try {
       ImageMeasurementRecord r;
       r.frame = std::stoi(v[0]);
@@ -202,7 +180,7 @@ std::vector<ImageMeasurementRecord> readImageMeasurementsCsv(const std::string& 
       r.truth.object = std::stoi(v[10]);
       out.push_back(r);
     } catch (const std::exception&) {
-      throw std::runtime_error(path + ": malformed row " + std::to_string(lineno) + " (expected " +
+      throw std::runtime_error(path + ":" + std::to_string(row.line) + ": malformed row (expected " +
                                kMeasurementsHeader + ")");
     }
   }
@@ -211,9 +189,8 @@ std::vector<ImageMeasurementRecord> readImageMeasurementsCsv(const std::string& 
 
 std::vector<ImageTrackRecord> readImageTracksCsv(const std::string& path) {
   std::vector<ImageTrackRecord> out;
-  int lineno = 1;
-  for (const auto& v : readRows(path, 11, "image_tracks.csv")) {
-    ++lineno;
+  for (const CsvRow& row : readCsvRows(path, 11, "image_tracks.csv")) {
+    const std::vector<std::string>& v = row.cells;
     try {
       ImageTrackRecord r;
       r.id = std::stoi(v[0]);
@@ -227,7 +204,7 @@ std::vector<ImageTrackRecord> readImageTracksCsv(const std::string& path) {
       r.truth.mismatched = std::stoi(v[10]);
       out.push_back(r);
     } catch (const std::exception&) {
-      throw std::runtime_error(path + ": malformed row " + std::to_string(lineno) + " (expected " + kTracksHeader + ")");
+      throw std::runtime_error(path + ":" + std::to_string(row.line) + ": malformed row (expected " + kTracksHeader + ")");
     }
   }
   return out;
