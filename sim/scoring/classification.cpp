@@ -101,7 +101,7 @@ nlohmann::json classificationJson(const ClassificationCounts& c, double alpha) {
 const std::vector<std::string>& classificationColumns() {
   static const std::vector<std::string> c = {
       "id", "attempt", "object", "truth", "truth_speed", "first_frame", "last_frame", "decision_frame", "delay",
-      "decision", "given_up", "reason", "rays", "parallax_deg", "T", "dof", "threshold"};
+      "decision", "given_up", "reason", "rays", "parallax_deg", "T", "dof", "threshold", "cause"};
   return c;
 }
 
@@ -109,10 +109,11 @@ std::string classificationRow(const ClassifiedFeature& f) {
   const slam::ClassificationRecord& r = f.rec;
   char buf[512];
   const int delay = r.decision_frame >= 0 ? r.decision_frame - r.first_frame : -1;
-  std::snprintf(buf, sizeof buf, "%d,%d,%d,%s,%.9g,%d,%d,%d,%d,%s,%d,%s,%d,%.9g,%.17g,%d,%.17g", r.id, r.attempt,
+  std::snprintf(buf, sizeof buf, "%d,%d,%d,%s,%.9g,%d,%d,%d,%d,%s,%d,%s,%d,%.9g,%.17g,%d,%.17g,%s", r.id, r.attempt,
                 f.object, f.truth_moving ? "moving" : "static", f.truth_speed, r.first_frame, r.last_frame,
                 r.decision_frame, delay, slam::motionClassName(r.decision), r.given_up ? 1 : 0,
-                r.reason.empty() ? "-" : r.reason.c_str(), r.rays, r.parallax_deg, r.T, r.dof, r.threshold);
+                r.reason.empty() ? "-" : r.reason.c_str(), r.rays, r.parallax_deg, r.T, r.dof, r.threshold,
+                r.cause.empty() ? "-" : r.cause.c_str());
   return buf;
 }
 
@@ -140,6 +141,7 @@ std::vector<ClassifiedFeature> readClassificationCsv(const std::string& path) {
       f.rec.T = std::stod(v[14]);
       f.rec.dof = std::stoi(v[15]);
       f.rec.threshold = std::stod(v[16]);
+      f.rec.cause = v[17] == "-" ? "" : v[17];
       out.push_back(f);
     } catch (const std::exception&) {
       throw std::runtime_error(path + ":" + std::to_string(row.line) + ": malformed classification row");

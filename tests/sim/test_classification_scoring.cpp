@@ -90,6 +90,7 @@ TEST_CASE("classification.csv round trip", "[classification][unit]") {
                                       record(9, 2, true, MotionClass::Undecided, 1, -1)};
   r[0].rec.reason = "behind";
   r[1].rec.T = NAN;
+  r[1].rec.cause = "stale";
   const std::string path = "classification_roundtrip_test.csv";
   {
     std::ofstream f(path);
@@ -109,4 +110,6 @@ TEST_CASE("classification.csv round trip", "[classification][unit]") {
   CHECK(back[1].rec.decision == MotionClass::Undecided);
   CHECK(std::isnan(back[1].rec.T));
   CHECK(back[1].rec.reason.empty());
+  CHECK(back[0].rec.cause.empty());
+  CHECK(back[1].rec.cause == "stale");
 }
