@@ -323,6 +323,7 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
           v.frame = f.index;
           v.t = f.t;
           v.image = &image->image();
+          v.T_wc = &f.camera.T_wc;
           v.measurements = &image_in;
           v.predictions = &predictions;
           v.truth = &image->truth();

@@ -72,6 +72,7 @@ struct ImageFrameView {
   int frame = 0;
   double t = 0.0;
   const render::RenderedImage* image = nullptr;               ///< the rendered frame
+  const slam::SE3* T_wc = nullptr;                            ///< the true camera pose it was rendered from
   const slam::Frame* measurements = nullptr;                  ///< what the estimator got (target included)
   const std::vector<slam::MeasurementPrediction>* predictions = nullptr;  ///< the map's search regions
   const std::vector<ImageMeasurementTruth>* truth = nullptr;  ///< of the front-end measurements

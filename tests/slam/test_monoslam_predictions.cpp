@@ -10,69 +10,15 @@
 #include "slam/landmarks/landmark_model.hpp"
 #include "slam/monoslam/monoslam.hpp"
 #include "slam/util/rng.hpp"
+#include "tests/slam/wall_scene.hpp"
 
 using namespace slam;
-
-namespace {
-
-// A camera moving along x past a wall of points at y = 4 (1 px noise, ids 0..n-1).
-struct WallRun {
-  Pinhole cam;
-  std::vector<Eigen::Vector3d> points;
-  SE3 pose(double t) const {
-    SE3 T;
-    // Camera looking along +y (x right, y down -> world -z, z forward -> world +y).
-    T.R << 1, 0, 0, 0, 0, 1, 0, -1, 0;
-    T.t = Eigen::Vector3d(0.4 * t, 0.0, 1.5);
-    return T;
-  }
-  Frame measure(int k, double t, Rng& rng) const {
-    Frame f;
-    f.index = k;
-    f.t = t;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      const Eigen::Vector3d p_c = pose(t).R.transpose() * (points[i] - pose(t).t);
-      if (p_c.z() <= 0.1) continue;
-      const Eigen::Vector2d uv = projectWorld(cam, pose(t), points[i]) + Eigen::Vector2d(rng.normal(), rng.normal());
-      if (!inImage(cam, uv, 2.0)) continue;
-      // Points 0-5 are the known ones (ids 1000 + i).
-      f.features.push_back({i < 6 ? 1000 + static_cast<int>(i) : static_cast<int>(i), uv, 1.0});
-    }
-    std::sort(f.features.begin(), f.features.end(),
-              [](const FeatureMeasurement& a, const FeatureMeasurement& b) { return a.id < b.id; });
-    return f;
-  }
-};
-
-WallRun makeWall(Rng& rng) {
-  WallRun w;
-  for (int i = 0; i < 150; ++i)
-    w.points.emplace_back(-3.0 + 8.0 * rng.uniform(), 4.0 + 2.0 * rng.uniform(), 3.0 * rng.uniform());
-  return w;
-}
-
-MonoSlam makeFilter(const WallRun& w) {
-  MonoSlamOptions o;
-  o.max_new_per_frame = 5;
-  o.process.sigma_linear_acc = 0.05;
-  o.process.sigma_angular_acc = 0.05;
-  MonoSlam::InitialCamera ic;
-  ic.T_wc = w.pose(0.0);
-  ic.v_w = Eigen::Vector3d(0.4, 0, 0);
-  ic.sigma_velocity = 0.01;
-  ic.sigma_angular_velocity = 0.01;
-  MonoSlam f(w.cam, o, ic);
-  // A few known points fix the frame and scale.
-  for (int i = 0; i < 6; ++i) f.addKnownLandmark(1000 + i, w.points[static_cast<std::size_t>(i)], 1e-6 * Eigen::Matrix3d::Identity());
-  return f;
-}
-
-}  // namespace
+using namespace slam_test;
 
 TEST_CASE("predictMeasurements equals the dense H P H^T + R of each visible map feature", "[monoslam][unit]") {
   Rng rng(31);
-  const WallRun w = makeWall(rng);
-  MonoSlam f = makeFilter(w);
+  const Wall w = makeWall(rng);
+  MonoSlam f = makeFilter(w, MonoSlamOptions{});
   for (int k = 0; k < 15; ++k) {
     const double t = k / 30.0;
     f.predict(t);
@@ -116,8 +62,8 @@ TEST_CASE("predicted innovations of a consistent run are chi-square with 2 dof o
   // (about 2000 values) lies within 2 +- 0.25 (its standard error is about 0.05 if the
   // innovations were independent; they are not quite, hence the margin).
   Rng rng(32);
-  const WallRun w = makeWall(rng);
-  MonoSlam f = makeFilter(w);
+  const Wall w = makeWall(rng);
+  MonoSlam f = makeFilter(w, MonoSlamOptions{});
   double sum = 0.0;
   int count = 0;
   for (int k = 0; k < 60; ++k) {

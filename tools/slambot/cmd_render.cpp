@@ -106,6 +106,24 @@ nlohmann::json surfaceTable(const sim::Scenario& s) {
   return t;
 }
 
+// Colour, depth and id PNGs of one frame into dir; its entry of render.json's frame list.
+nlohmann::json writeFramePngs(const sim::StagedDirectory& dir, const render::RenderedImage& img, int index, double t,
+                              const slam::SE3& T_wc) {
+  cv::Mat rgb(img.height, img.width, CV_8UC3, const_cast<std::uint8_t*>(img.rgb.data())), bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  writePng(dir.file(frameName("frame", index)), bgr);
+  writePng(dir.file(frameName("depth", index)), depthMillimetres(img));
+  writePng(dir.file(frameName("id", index)),
+           cv::Mat(img.height, img.width, CV_16UC1, const_cast<std::uint16_t*>(img.id.data())));
+  const Eigen::Vector4d q = slam::toTumOrder(slam::rotationToQuat(T_wc.R));
+  return {{"index", index},
+          {"t", t},
+          {"colour", frameName("frame", index)},
+          {"depth", frameName("depth", index)},
+          {"id", frameName("id", index)},
+          {"T_wc", {{"t", {T_wc.t.x(), T_wc.t.y(), T_wc.t.z()}}, {"q_xyzw", {q[0], q[1], q[2], q[3]}}}}};
+}
+
 // The estimator's view of one frame as overlay features: every measurement coloured by
 // what the estimator does with it, the map's search ellipses, and map features it predicted
 // but the front end did not find.
@@ -182,18 +200,7 @@ int runVideo(const RenderArgs& a, sim::Scenario s, int first, int end) {
       if (v.frame < first) return;
       const render::RenderedImage& img = *v.image;
       video.write(viz::drawOverlay(overlayOf(v, s.sensor.frontend.gate_sigma, caption)));
-      if (!a.pngs) return;
-      cv::Mat rgb(img.height, img.width, CV_8UC3, const_cast<std::uint8_t*>(img.rgb.data())), bgr;
-      cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-      writePng(dir.file(frameName("frame", v.frame)), bgr);
-      writePng(dir.file(frameName("depth", v.frame)), depthMillimetres(img));
-      writePng(dir.file(frameName("id", v.frame)),
-               cv::Mat(img.height, img.width, CV_16UC1, const_cast<std::uint16_t*>(img.id.data())));
-      frames.push_back({{"index", v.frame},
-                        {"t", v.t},
-                        {"colour", frameName("frame", v.frame)},
-                        {"depth", frameName("depth", v.frame)},
-                        {"id", frameName("id", v.frame)}});
+      if (a.pngs) frames.push_back(writeFramePngs(dir, img, v.frame, v.t, *v.T_wc));
     };
     const sim::RunResult r = sim::runEstimator(s, ro);
     video.close();
@@ -258,19 +265,7 @@ int runRender(const RenderArgs& a) {
       const sim::SimFrame& f = run.step();
       if (f.index < first) continue;
       renderer.render(run.world().scene(s.camera.intrinsics, f.camera.T_wc), &img);
-      cv::Mat rgb(img.height, img.width, CV_8UC3, img.rgb.data()), bgr;
-      cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-      writePng(dir.file(frameName("frame", f.index)), bgr);
-      writePng(dir.file(frameName("depth", f.index)), depthMillimetres(img));
-      writePng(dir.file(frameName("id", f.index)), cv::Mat(img.height, img.width, CV_16UC1, img.id.data()));
-      const Eigen::Vector4d q = slam::toTumOrder(slam::rotationToQuat(f.camera.T_wc.R));
-      const Eigen::Vector3d& t = f.camera.T_wc.t;
-      frames.push_back({{"index", f.index},
-                        {"t", f.t},
-                        {"colour", frameName("frame", f.index)},
-                        {"depth", frameName("depth", f.index)},
-                        {"id", frameName("id", f.index)},
-                        {"T_wc", {{"t", {t.x(), t.y(), t.z()}}, {"q_xyzw", {q[0], q[1], q[2], q[3]}}}}});
+      frames.push_back(writeFramePngs(dir, img, f.index, f.t, f.camera.T_wc));
       progress(f.index + 1 - first, end - first);
     }
     const slam::Pinhole& c = s.camera.intrinsics;
