@@ -5,6 +5,7 @@
 #include "sim/scenario_loader.hpp"
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -75,6 +76,25 @@ std::string tabHint(const std::string& text, const YAML::Mark& mark) {
   return "";
 }
 
+// Where the parser's documents start. yaml-cpp 0.7 (Debian 12) has a parser that can stop
+// consuming input on a stray token (e.g. "[][][]," or ","): each further HandleNextDocument then
+// reports the same empty document again at the same place, and YAML::LoadAll loops for ever
+// while it fills the memory (fixed upstream in yaml-cpp 0.8, jbeder/yaml-cpp#1319; found by
+// tools/fuzz). So the loader asks for two documents only and compares where they start.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 std::string nestingMessage() {
   return "nesting deeper than " + std::to_string(kMaxYamlNesting) +
          " levels (lists and maps inside each other); a scenario nests about 5";
@@ -89,14 +109,25 @@ LoadResult loadScenarioText(const std::string& yaml_text, const std::string& fil
   LoadResult result;
   YAML::Node root;
   try {
-    const std::vector<YAML::Node> docs = YAML::LoadAll(yaml_text);
-    if (docs.size() > 1) {
-      // A second document used to be ignored silently: whatever it said did not run.
-      d.error(docs[1].Mark(), "", "a second YAML document (after '---'): a scenario file holds one document");
+    std::istringstream in(yaml_text);
+    YAML::Parser parser(in);
+    DocumentStarts starts;
+    if (parser.HandleNextDocument(starts) && parser.HandleNextDocument(starts) && starts.starts.size() == 2) {
+      const YAML::Mark& first = starts.starts[0];
+      const YAML::Mark& second = starts.starts[1];
+      if (second.pos == first.pos) {
+        // The parser is stuck on a token it cannot place (see DocumentStarts).
+        d.error(second, "", "YAML syntax error: a token that cannot start a value here" + tabHint(yaml_text, second));
+      } else {
+        // A second document used to be ignored silently: whatever it said did not run.
+        d.error(second, "",
+                "a second YAML document (after '---', or a value after the first one ended): a scenario file "
+                "holds one document");
+      }
       result.errors = d.take();
       return result;
     }
-    if (!docs.empty()) root = docs[0];
+    root = YAML::Load(yaml_text);
   } catch (const YAML::DeepRecursion& e) {
     // yaml-cpp's own limit, near 500 levels (it said "bad file").
     d.error(e.mark, "", nestingMessage());

@@ -143,3 +143,40 @@ TEST_CASE("mc counts inconsistent runs beside diverged ones; --fail-on-inconsist
   CHECK(ok.code == 0);
   fs::remove_all(d);
 }
+
+TEST_CASE("run and replay exit 3 with --fail-on-diverged or --fail-on-inconsistent, and still write the run", "[cli][health]") {
+  // Before: `run` exited 0 whatever the run's outcome, so a script could not tell.
+  const fs::path d = fs::temp_directory_path() / ("slambot_health_run_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const std::string diverging = " --set duration=2 --set sensor.pixel_sigma_px=0";
+  slambot_test::CommandResult r = slambot_test::runSlambot("run " + kRoomStatic + diverging);
+  INFO(r.out);
+  CHECK(r.code == 0);  // a diverged run is a result
+  r = slambot_test::runSlambot("run " + kRoomStatic + diverging + " --fail-on-diverged --out " + (d / "div").string());
+  INFO(r.out);
+  CHECK(r.code == 3);
+  CHECK(r.out.find("the run diverged at frame") != std::string::npos);
+  CHECK(fs::exists(d / "div" / "summary.json"));
+  // Inconsistent, not diverged: every measurement an outlier.
+  const std::string outliers = " --set duration=2 --set sensor.outlier_rate=1";
+  r = slambot_test::runSlambot("run " + kRoomStatic + outliers + " --fail-on-diverged");
+  INFO(r.out);
+  CHECK(r.code == 0);
+  r = slambot_test::runSlambot("run " + kRoomStatic + outliers + " --fail-on-inconsistent");
+  INFO(r.out);
+  CHECK(r.code == 3);
+  CHECK(r.out.find("the run is inconsistent from frame") != std::string::npos);
+  // A healthy run passes both; replay takes the same flags.
+  r = slambot_test::runSlambot("run " + kRoomStatic + " --set duration=2 --fail-on-inconsistent");
+  INFO(r.out);
+  CHECK(r.code == 0);
+  r = slambot_test::runSlambot("simulate " + kRoomStatic + outliers + " --out " + (d / "sim").string());
+  REQUIRE(r.code == 0);
+  r = slambot_test::runSlambot("replay " + (d / "sim").string() + " --fail-on-inconsistent");
+  INFO(r.out);
+  CHECK(r.code == 3);
+  r = slambot_test::runSlambot("replay " + (d / "sim").string());
+  CHECK(r.code == 0);
+  fs::remove_all(d);
+}

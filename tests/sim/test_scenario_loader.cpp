@@ -452,6 +452,24 @@ TEST_CASE("a YAML syntax error gives one diagnostic with its mark", "[scenario][
   CHECK(d.message.rfind("YAML syntax error: ", 0) == 0);
 }
 
+TEST_CASE("stray tokens that stop yaml-cpp 0.7's parser are errors, not an endless loop", "[scenario][unit][reliability]") {
+  // Found by tools/fuzz: YAML::LoadAll of yaml-cpp 0.7 (Debian 12) looped for ever on these,
+  // filling the memory (fixed in yaml-cpp 0.8; the loader no longer calls it). Each must come
+  // back with one error.
+  for (const std::string text : {"[][][],", ",", "duration: 2\n,\n", "[], [1]"}) {
+    INFO(text);
+    const auto d = onlyError(sim::loadScenarioText(text, "stray.yaml"));
+    CHECK(d.file == "stray.yaml");
+    CHECK(d.line >= 1);
+    const bool named = d.message.rfind("YAML syntax error: ", 0) == 0 ||
+                       d.message.rfind("a second YAML document", 0) == 0;
+    CHECK(named);
+  }
+  // A value after a closed flow list is a second document to yaml-cpp, reported where it starts.
+  const auto d = onlyError(sim::loadScenarioText("[1, 2] [3]\n", "two.yaml"));
+  CHECK(d.column == 8);
+}
+
 TEST_CASE("several mistakes are all reported, in file order", "[scenario][unit]") {
   const std::string text = "duration: -1\n"                           // out of range
                            "camera:\n"

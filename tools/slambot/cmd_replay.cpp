@@ -14,6 +14,7 @@ struct ReplayArgs {
   std::string dir, out;
   std::vector<std::string> overrides;
   bool force = false;
+  bool fail_on_diverged = false, fail_on_inconsistent = false;
 };
 
 int runReplay(const ReplayArgs& a) {
@@ -54,7 +55,7 @@ int runReplay(const ReplayArgs& a) {
   }
   cli::printRunReport(s, r, j);
   if (!a.out.empty()) std::printf("written       %s/\n", a.out.c_str());
-  return cli::kExitOk;
+  return cli::runExitCode(r, a.fail_on_diverged, a.fail_on_inconsistent, "replay");
 }
 
 const cli::RegisterCommand kReplay(35, [](CLI::App& app) -> std::function<int()> {
@@ -66,6 +67,9 @@ const cli::RegisterCommand kReplay(35, [](CLI::App& app) -> std::function<int()>
       ->check(cli::kFolderName);
   c->add_option("--set", a->overrides, "Override a value of the folder's scenario: key.path=value (repeatable)");
   c->add_flag("--force", a->force, "Replace an existing output folder once the new one is complete");
+  c->add_flag("--fail-on-diverged", a->fail_on_diverged, "Exit 3 if the run diverged (its files are still written)");
+  c->add_flag("--fail-on-inconsistent", a->fail_on_inconsistent,
+              "Exit 3 if the run diverged or failed the innovation health check (files still written)");
   return [a, c]() { return *c ? runReplay(*a) : -1; };
 });
 

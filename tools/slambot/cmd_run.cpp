@@ -15,6 +15,7 @@ struct RunArgs {
   long long seed = -1;
   long long run = 0;
   bool force = false;
+  bool fail_on_diverged = false, fail_on_inconsistent = false;
   bool allow_large = false;
 };
 
@@ -33,7 +34,7 @@ int runRun(const RunArgs& a) {
   if (!a.out.empty()) sim::writeRunDirectory(s, r, a.out, a.force);
   cli::printRunReport(s, r, j);
   if (!a.out.empty()) std::printf("written       %s/\n", a.out.c_str());
-  return cli::kExitOk;
+  return cli::runExitCode(r, a.fail_on_diverged, a.fail_on_inconsistent, "run");
 }
 
 const cli::RegisterCommand kRun(30, [](CLI::App& app) -> std::function<int()> {
@@ -47,6 +48,9 @@ const cli::RegisterCommand kRun(30, [](CLI::App& app) -> std::function<int()> {
       ->check(cli::kSeedRange);
   c->add_option("--set", a->overrides, "Override a value: key.path=value (repeatable)");
   c->add_flag("--force", a->force, "Replace an existing output folder once the new one is complete");
+  c->add_flag("--fail-on-diverged", a->fail_on_diverged, "Exit 3 if the run diverged (its files are still written)");
+  c->add_flag("--fail-on-inconsistent", a->fail_on_inconsistent,
+              "Exit 3 if the run diverged or failed the innovation health check (files still written)");
   c->add_flag("--allow-large", a->allow_large, "Start even when the estimated memory or output is above the thresholds");
   return [a, c]() { return *c ? runRun(*a) : -1; };
 });

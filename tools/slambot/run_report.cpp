@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "cli_common.hpp"
+
 namespace cli {
 
 namespace {
@@ -71,6 +73,20 @@ void printRunReport(const sim::Scenario& s, const sim::RunResult& r, const nlohm
   if (r.image && !r.frames.empty())
     std::printf("image time    render %.2f ms, front end %.2f ms per frame\n", 1e3 * r.render_seconds / r.frames.size(),
                 1e3 * r.frontend_seconds / r.frames.size());
+}
+
+int runExitCode(const sim::RunResult& r, bool fail_on_diverged, bool fail_on_inconsistent, const char* verb) {
+  if ((fail_on_diverged || fail_on_inconsistent) && r.diverged) {
+    std::fprintf(stderr, "slambot %s: the run diverged at frame %d (%s; %s): exit %d\n", verb, r.diverged_frame,
+                 r.divergence.c_str(), fail_on_diverged ? "--fail-on-diverged" : "--fail-on-inconsistent", kExitNoResult);
+    return kExitNoResult;
+  }
+  if (fail_on_inconsistent && r.innovation_health.inconsistent()) {
+    std::fprintf(stderr, "slambot %s: the run is inconsistent from frame %d (%s; --fail-on-inconsistent): exit %d\n",
+                 verb, r.innovation_health.first_failed_frame, r.innovation_health.reason.c_str(), kExitNoResult);
+    return kExitNoResult;
+  }
+  return kExitOk;
 }
 
 }  // namespace cli

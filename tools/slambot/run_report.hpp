@@ -11,4 +11,10 @@ namespace cli {
 /// Print the run's figures (j: its runSummary) to stdout.
 void printRunReport(const sim::Scenario& s, const sim::RunResult& r, const nlohmann::json& j);
 
+/// The exit status of a finished run: kExitNoResult (3) when it diverged and
+/// `fail_on_diverged`, or diverged or failed the innovation health check and
+/// `fail_on_inconsistent`, with the reason on stderr; kExitOk otherwise (a diverged run is a
+/// result, as in mc).
+int runExitCode(const sim::RunResult& r, bool fail_on_diverged, bool fail_on_inconsistent, const char* verb);
+
 }  // namespace cli

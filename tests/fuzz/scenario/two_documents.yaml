@@ -1,0 +1,4 @@
+duration: 5
+name: x
+---
+duration: 6
