@@ -12,6 +12,7 @@ const char* sensorKindName(SensorKind k) {
     case SensorKind::Imu: return "imu";
     case SensorKind::RangeBearing: return "range_bearing";
     case SensorKind::KnownPose: return "known_pose";
+    case SensorKind::BodyVelocity: return "body_velocity";
   }
   return "?";
 }

@@ -46,6 +46,15 @@ struct ImuSample {
   Eigen::Vector3d gyro_b = Eigen::Vector3d::Zero();   ///< angular rate [rad/s]
 };
 
+/// The body's linear and angular velocity in its own frame, u = [v; w] (wheel odometry, or the
+/// IMU-rate velocity estimates of the KITTI-based visual-inertial course data): what the
+/// visual-inertial EKF on SE(3) predicts with, T <- T exp(tau u^). Held until the next sample.
+struct BodyVelocity {
+  double t = 0.0;
+  Eigen::Vector3d v_b = Eigen::Vector3d::Zero();  ///< linear velocity in the body frame [m/s]
+  Eigen::Vector3d w_b = Eigen::Vector3d::Zero();  ///< angular velocity in the body frame [rad/s]
+};
+
 /// One return of a planar range-bearing sensor.
 struct RangeBearing {
   int id = -1;                ///< landmark id (known association) or -1
@@ -71,18 +80,19 @@ struct KnownPose {
 };
 
 /// The kind of an event, in the order of SensorEvent::data's alternatives.
-enum class SensorKind { Camera, Image, Stereo, Imu, RangeBearing, KnownPose };
+enum class SensorKind { Camera, Image, Stereo, Imu, RangeBearing, KnownPose, BodyVelocity };
 
 /// One event of the stream.
 struct SensorEvent {
   double t = 0.0;  ///< [s]; the stream is ordered by t (ties keep the producer's order)
   int sensor = 0;  ///< sensor id
-  std::variant<Frame, ImageFrame, StereoFrame, ImuSample, RangeBearingScan, KnownPose> data;
+  std::variant<Frame, ImageFrame, StereoFrame, ImuSample, RangeBearingScan, KnownPose, BodyVelocity> data;
 
   SensorKind kind() const { return static_cast<SensorKind>(data.index()); }
 };
 
-/// Name of a sensor kind: "camera", "image", "stereo", "imu", "range_bearing", "known_pose".
+/// Name of a sensor kind: "camera", "image", "stereo", "imu", "range_bearing", "known_pose",
+/// "body_velocity".
 const char* sensorKindName(SensorKind k);
 
 }  // namespace slam
