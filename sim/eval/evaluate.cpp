@@ -49,6 +49,9 @@ std::optional<EvalReport> evaluate(const Trajectory& ref, const Trajectory& est,
 
   rep.ape_errors = apeTranslation(r, e);
   rep.ape = computeStatistics(rep.ape_errors);
+  for (std::size_t i = 1; i < r.size(); ++i) rep.path_length += (r.poses[i].t - r.poses[i - 1].t).norm();
+  rep.final_error = rep.ape_errors.empty() ? 0.0 : rep.ape_errors.back();
+  rep.final_drift_percent = rep.path_length > 0.0 ? 100.0 * rep.final_error / rep.path_length : 0.0;
 
   rep.rpe_result = rpeTranslation(r, e, opt.rpe);
   if (rep.rpe_result.pairs.empty()) {
@@ -89,6 +92,9 @@ nlohmann::json toJson(const EvalReport& rep) {
                 {"estimate_poses", rep.est_poses},
                 {"associated", rep.association.size()},
                 {"rpe", rep.rpe_result.pairs.size()}};
+  j["final"] = {{"error_m", rep.final_error},
+                {"path_length_m", rep.path_length},
+                {"drift_percent", rep.final_drift_percent}};
   return j;
 }
 

@@ -30,6 +30,12 @@ struct EvalReport {
   RpeResult rpe_result;
   ErrorStatistics rpe;
   RpeOptions rpe_options;
+  /// Length of the associated reference path (sum of its consecutive position steps) [m].
+  double path_length = 0.0;
+  /// APE of the last associated pose [m], and as a percentage of path_length: the "final
+  /// drift" of odometry papers (0 when the path has no length).
+  double final_error = 0.0;
+  double final_drift_percent = 0.0;
 };
 
 /// Runs the evaluation. On bad data (no associated poses, KITTI files of different lengths,
@@ -37,7 +43,7 @@ struct EvalReport {
 std::optional<EvalReport> evaluate(const Trajectory& ref, const Trajectory& est, const EvalOptions& opt,
                                    std::string* error);
 
-/// {"ape": {...}, "rpe": {...}, "alignment": {...}, "pairs": {...}} (docs/eval.md).
+/// {"ape": {...}, "rpe": {...}, "alignment": {...}, "pairs": {...}, "final": {...}} (docs/eval.md).
 nlohmann::json toJson(const EvalReport& report);
 
 }  // namespace sim::eval

@@ -111,22 +111,55 @@ bool readTum(const std::string& path, Trajectory* out, ReadError* err) {
   return true;
 }
 
-bool readKitti(const std::string& path, Trajectory* out, ReadError* err) {
+namespace {
+
+// KITTI rows with `first` leading columns before the 12 of [R | t].
+bool readKittiRows(const std::string& path, bool timed, Trajectory* out, ReadError* err) {
   std::vector<std::pair<int, std::vector<double>>> rows;
-  if (!readRows(path, 12, "r11 r12 r13 tx r21 r22 r23 ty r31 r32 r33 tz", &rows, err)) return false;
+  const std::size_t first = timed ? 1 : 0;
+  if (!readRows(path, 12 + first,
+                timed ? "t r11 r12 r13 tx r21 r22 r23 ty r31 r32 r33 tz" : "r11 r12 r13 tx r21 r22 r23 ty r31 r32 r33 tz",
+                &rows, err))
+    return false;
   Trajectory traj;
   traj.poses.reserve(rows.size());
   for (const auto& row : rows) {
     const auto& v = row.second;
+    if (timed && !traj.t.empty() && !(v[0] > traj.t.back())) {
+      err->line = row.first;
+      err->message = "times must increase: " + std::to_string(v[0]) + " after " + std::to_string(traj.t.back());
+      return false;
+    }
     slam::SE3 T;
     for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) T.R(r, c) = v[4 * r + c];
-      T.t(r) = v[4 * r + 3];
+      for (int c = 0; c < 3; ++c) T.R(r, c) = v[first + 4 * r + c];
+      T.t(r) = v[first + 4 * r + 3];
     }
+    if (timed) traj.t.push_back(v[0]);
     traj.poses.push_back(T);
   }
   *out = std::move(traj);
   return true;
+}
+
+}  // namespace
+
+bool readKitti(const std::string& path, Trajectory* out, ReadError* err) { return readKittiRows(path, false, out, err); }
+
+bool readKittiTimed(const std::string& path, Trajectory* out, ReadError* err) {
+  return readKittiRows(path, true, out, err);
+}
+
+std::string kittiLine(const slam::SE3& T) {
+  std::string line;
+  char buf[32];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) {
+      std::snprintf(buf, sizeof buf, "%.17g", c < 3 ? T.R(r, c) : T.t(r));
+      if (!line.empty()) line += ' ';
+      line += buf;
+    }
+  return line + "\n";
 }
 
 std::string tumLine(double t, const slam::SE3& T) {

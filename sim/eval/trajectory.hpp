@@ -38,6 +38,14 @@ bool readTum(const std::string& path, Trajectory* out, ReadError* err);
 /// poses are associated by index. R is taken as written (no re-orthonormalisation, like evo).
 bool readKitti(const std::string& path, Trajectory* out, ReadError* err);
 
+/// KITTI with timestamps (`kitti_t`): per line the time [s], then the 12 numbers of [R | t]
+/// row-major (13 columns; the layout of the KITTI odometry poses with their times.txt pasted
+/// in front, e.g. shared/external/vislam/kitti07_poses.txt). Associated by timestamp, as TUM.
+bool readKittiTimed(const std::string& path, Trajectory* out, ReadError* err);
+
+/// One KITTI line: the 12 numbers of [R | t] row-major, 17 significant digits, "\n".
+std::string kittiLine(const slam::SE3& T);
+
 /// One TUM line "t tx ty tz qx qy qz qw\n" (time with 9 decimals, the rest with 17
 /// significant digits, so readTum gives the pose back exactly).
 std::string tumLine(double t, const slam::SE3& T);

@@ -275,6 +275,55 @@ TEST_CASE("readers: TUM with comments, KITTI rows; errors name file:line and wha
   fs::remove_all(dir);
 }
 
+TEST_CASE("kitti_t: the time then 3x4 rows, times must increase; kittiLine reads back exactly", "[eval][unit]") {
+  const fs::path dir = scratch("kitti_t");
+  {
+    std::ofstream(dir / "ok.txt") << "0 1 0 0 5 0 1 0 6 0 0 1 7\n0.1038752 1 0 0 8 0 1 0 6 0 0 1 7\n";
+    std::ofstream(dir / "back.txt") << "0.5 1 0 0 5 0 1 0 6 0 0 1 7\n0.5 1 0 0 8 0 1 0 6 0 0 1 7\n";
+    std::ofstream(dir / "twelve.txt") << "1 0 0 5 0 1 0 6 0 0 1 7\n";
+  }
+  Trajectory t;
+  ReadError err;
+  REQUIRE(readKittiTimed((dir / "ok.txt").string(), &t, &err));
+  REQUIRE(t.hasTimestamps());
+  CHECK(t.t[1] == 0.1038752);
+  CHECK((t.poses[1].t - slam::Vec3(8, 6, 7)).norm() == 0.0);
+  CHECK_FALSE(readKittiTimed((dir / "back.txt").string(), &t, &err));
+  CHECK(err.str().find("back.txt:2: times must increase") != std::string::npos);
+  CHECK_FALSE(readKittiTimed((dir / "twelve.txt").string(), &t, &err));
+  CHECK(err.str().find("expected 13 columns (t r11") != std::string::npos);
+
+  slam::SE3 T;
+  T.R = slam::rotZ(0.3) * slam::rotX(-1.2);
+  T.t = slam::Vec3(1.0 / 3.0, -2e-7, 123.456789);
+  std::ofstream(dir / "one.kitti") << kittiLine(T);
+  REQUIRE(readKitti((dir / "one.kitti").string(), &t, &err));
+  CHECK(t.poses[0].t == T.t);
+  CHECK(t.poses[0].R == T.R);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("final drift: the last pose's APE over the reference path length", "[eval][unit]") {
+  // Reference: 10 steps of 1 m along x; estimate: the same with a y error growing 0.1 m a step.
+  Trajectory ref, est;
+  for (int i = 0; i <= 10; ++i) {
+    slam::SE3 a, b;
+    a.t = slam::Vec3(i, 0, 0);
+    b.t = slam::Vec3(i, 0.1 * i, 0);
+    ref.poses.push_back(a);
+    est.poses.push_back(b);
+  }
+  EvalOptions opt;
+  std::string error;
+  const auto rep = evaluate(ref, est, opt, &error);
+  REQUIRE(rep);
+  CHECK(rep->path_length == Approx(10.0));
+  CHECK(rep->final_error == Approx(1.0));
+  CHECK(rep->final_drift_percent == Approx(10.0));
+  const nlohmann::json j = toJson(*rep);
+  CHECK(j["final"]["drift_percent"].get<double>() == Approx(10.0));
+}
+
 // Reference figures below come from an independent numpy transcription of evo's algorithms
 // (sync.associate_trajectories, geometry.umeyama_alignment, PosePath3D.align, metrics.APE/RPE,
 // filters.filter_pairs_by_index/path) run on the same files, since evo's documentation shows

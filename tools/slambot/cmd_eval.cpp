@@ -16,6 +16,7 @@ namespace {
 struct EvalArgs {
   std::string ref, est, json;
   std::string format = "tum";
+  std::string ref_format, est_format;  // empty: --format
   std::string align = "none";
   std::string delta_unit = "f";
   double delta = 1.0;
@@ -26,7 +27,9 @@ struct EvalArgs {
 
 bool readTrajectory(const std::string& path, const std::string& format, sim::eval::Trajectory* out) {
   sim::eval::ReadError err;
-  const bool ok = format == "kitti" ? sim::eval::readKitti(path, out, &err) : sim::eval::readTum(path, out, &err);
+  const bool ok = format == "kitti"     ? sim::eval::readKitti(path, out, &err)
+                  : format == "kitti_t" ? sim::eval::readKittiTimed(path, out, &err)
+                                        : sim::eval::readTum(path, out, &err);
   if (!ok) std::cerr << err.str() << "\n";
   return ok;
 }
@@ -49,8 +52,14 @@ int runEval(const EvalArgs& a) {
   }
 
   sim::eval::Trajectory ref, est;
-  if (!readTrajectory(a.ref, a.format, &ref)) return cli::kExitBadInput;
-  if (!readTrajectory(a.est, a.format, &est)) return cli::kExitBadInput;
+  const std::string ref_format = a.ref_format.empty() ? a.format : a.ref_format;
+  const std::string est_format = a.est_format.empty() ? a.format : a.est_format;
+  if (!readTrajectory(a.ref, ref_format, &ref)) return cli::kExitBadInput;
+  if (!readTrajectory(a.est, est_format, &est)) return cli::kExitBadInput;
+  if (ref.hasTimestamps() != est.hasTimestamps())
+    throw std::invalid_argument("--ref is " + ref_format + " and --est is " + est_format +
+                                ": one has timestamps and the other not, so they cannot be associated (by time needs "
+                                "tum or kitti_t for both, by index kitti for both)");
 
   std::string error;
   const auto rep = sim::eval::evaluate(ref, est, opt, &error);
@@ -58,7 +67,7 @@ int runEval(const EvalArgs& a) {
 
   std::printf("reference   %s (%zu poses)\n", a.ref.c_str(), rep->ref_poses);
   std::printf("estimate    %s (%zu poses)\n", a.est.c_str(), rep->est_poses);
-  if (a.format == "tum")
+  if (ref.hasTimestamps())
     std::printf("associated  %zu poses (max. time difference %g s, offset %g s)\n", rep->association.size(),
                 a.t_max_diff, a.t_offset);
   else
@@ -83,12 +92,15 @@ int runEval(const EvalArgs& a) {
   row("max", rep->ape.max, rep->rpe.max);
   row("sse", rep->ape.sse, rep->rpe.sse);
   std::printf("%-8s %14zu %14zu\n", "n", rep->ape.n, rep->rpe.n);
+  std::printf("\nfinal       APE %.6f m after %.3f m of reference path: drift %.3f %%\n", rep->final_error,
+              rep->path_length, rep->final_drift_percent);
 
   if (!a.json.empty()) {
     nlohmann::json j = sim::eval::toJson(*rep);
     j["reference"] = a.ref;
     j["estimate"] = a.est;
-    j["format"] = a.format;
+    j["format"] = ref_format == est_format ? ref_format : "mixed";
+    j["formats"] = {{"reference", ref_format}, {"estimate", est_format}};
     sim::writeFileAtomic(a.json, j.dump(2) + "\n");
     std::printf("written     %s\n", a.json.c_str());
   }
@@ -100,9 +112,14 @@ const cli::RegisterCommand kEval(60, [](CLI::App& app) -> std::function<int()> {
   CLI::App* c = app.add_subcommand("eval", "APE and RPE of an estimated trajectory against a reference (evo's definitions)");
   c->add_option("--ref", a->ref, "Reference (ground truth) trajectory file")->required();
   c->add_option("--est", a->est, "Estimated trajectory file")->required();
-  c->add_option("--format", a->format, "File format of both: tum (t tx ty tz qx qy qz qw) or kitti (3x4 row-major)")
-      ->check(CLI::IsMember({"tum", "kitti"}))
+  c->add_option("--format", a->format,
+                 "File format of both: tum (t tx ty tz qx qy qz qw), kitti (3x4 row-major) or kitti_t (time, then 3x4)")
+      ->check(CLI::IsMember({"tum", "kitti", "kitti_t"}))
       ->capture_default_str();
+  c->add_option("--ref-format", a->ref_format, "Format of --ref only (default: --format)")
+      ->check(CLI::IsMember({"tum", "kitti", "kitti_t"}));
+  c->add_option("--est-format", a->est_format, "Format of --est only (default: --format)")
+      ->check(CLI::IsMember({"tum", "kitti", "kitti_t"}));
   c->add_option("--align", a->align, "Align the estimate onto the reference: none, se3 (evo -a), sim3 (evo -as)")
       ->check(CLI::IsMember({"none", "se3", "sim3"}))
       ->capture_default_str();
