@@ -87,7 +87,8 @@ EstimatorSetup makeEstimator(const Scenario& scenario, const TruthSource& truth,
       if (image) throw std::invalid_argument("sensor type 'image' needs an estimator with SLAM, not 'bot'");
       // The features on moving objects, by the truth labels.
       auto labels = [&truth](int id) { return truth.ids().kind(id) == FeatureIdLayout::Kind::ObjectFeature; };
-      auto bot = std::make_unique<slam::KnownCameraTrackers>(scenario.camera.intrinsics, est.trackers.bank, labels);
+      auto bot = std::make_unique<slam::KnownCameraTrackers>(scenario.camera.intrinsics, est.trackers.bank, labels,
+                                                             est.monoslam.health);
       if (truth_priors) bot->bank().setPriorMeans(truthSampledPriors(truth, scenario, run));
       setup.estimator = std::move(bot);
       setup.known_pose = true;

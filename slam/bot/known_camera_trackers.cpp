@@ -4,8 +4,9 @@
 
 namespace slam {
 
-KnownCameraTrackers::KnownCameraTrackers(const Pinhole& cam, const TrackerBankOptions& options, Labels moving)
-    : bank_(cam, options), moving_(std::move(moving)) {}
+KnownCameraTrackers::KnownCameraTrackers(const Pinhole& cam, const TrackerBankOptions& options, Labels moving,
+                                         const InnovationHealthOptions& health)
+    : bank_(cam, options), moving_(std::move(moving)), innovation_health_(health) {}
 
 void KnownCameraTrackers::advance(double /*t*/) {
   // The trackers move with the camera's ego-motion, known only at the next pose.
@@ -31,6 +32,8 @@ bool KnownCameraTrackers::process(const SensorEvent& event) {
     bank_.predict(ego_);
   }
   bank_.update(moving_in_, *pose_);
+  const TrackerBankReport& rep = bank_.report();
+  innovation_health_.addFrame(frame->index, rep.nis_sum, 2 * rep.updated, rep.updated + rep.gated, rep.gated);
   last_pose_ = pose_;
   last_t_ = frame->t;
   return true;

@@ -17,7 +17,10 @@ class KnownCameraTrackers : public Estimator {
   /// moving(id): true for the features to track (the others are ignored).
   using Labels = std::function<bool(int id)>;
 
-  KnownCameraTrackers(const Pinhole& cam, const TrackerBankOptions& options, Labels moving);
+  /// `health`: the windowed innovation tests over the trackers' fused measurements (NIS of all
+  /// trackers of a frame together, 2 dof per measurement; the share the gates rejected).
+  KnownCameraTrackers(const Pinhole& cam, const TrackerBankOptions& options, Labels moving,
+                      const InnovationHealthOptions& health = {});
 
   TrackerBank& bank() { return bank_; }
 
@@ -30,7 +33,7 @@ class KnownCameraTrackers : public Estimator {
   std::vector<TrackerEstimate> trackers() const override;
   const EgoMotion* lastEgoMotion() const override { return &ego_; }
   EstimatorFrameReport frameReport() const override;
-  EstimatorHealth health() const override { return {}; }
+  EstimatorHealth health() const override { return {false, "", innovation_health_.report()}; }
 
  private:
   TrackerBank bank_;
@@ -40,6 +43,7 @@ class KnownCameraTrackers : public Estimator {
   double last_t_ = 0.0;
   EgoMotion ego_;
   Frame moving_in_;
+  InnovationHealthMonitor innovation_health_;
 };
 
 }  // namespace slam

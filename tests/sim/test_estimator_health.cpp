@@ -180,3 +180,23 @@ TEST_CASE("run and replay exit 3 with --fail-on-diverged or --fail-on-inconsiste
   CHECK(r.code == 0);
   fs::remove_all(d);
 }
+
+TEST_CASE("the bearing-only trackers on a known camera have the innovation health check too", "[scenario][health][bot]") {
+  // Before: estimator type bot reported no innovation test at all ("innovation_test": null), so
+  // a batch of trackers fed with outliers read as healthy.
+  const std::string straight = std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/straight.yaml";
+  auto healthOfStraight = [&](const std::vector<std::string>& overrides) {
+    sim::LoadResult l = sim::loadScenarioFile(straight, overrides);
+    REQUIRE(l.ok());
+    const sim::RunResult r = sim::runEstimator(*l.scenario, sim::RunOptions{});
+    return sim::runSummary(*l.scenario, r)["health"];
+  };
+  const nlohmann::json ok = healthOfStraight({});
+  INFO(ok.dump());
+  CHECK(ok["outcome"] == "ok");
+  REQUIRE(ok["innovation_test"].is_object());
+  CHECK(ok["innovation_test"]["windows_tested"].get<int>() > 100);
+  const nlohmann::json bad = healthOfStraight({"sensor.outlier_rate=0.5"});
+  INFO(bad.dump());
+  CHECK(bad["outcome"] == "inconsistent");
+}
