@@ -36,6 +36,7 @@ ImuReading ImuSensor::sample(const CameraState& c) {
   r.ideal = idealImu(c, cfg_);
   r.T_wi = imuPose(c.T_wc, cfg_);
   r.v_wi = c.v_w + c.T_wc.R * c.omega_c.cross(cfg_.t_ci);
+  r.v_i = r.T_wi.R.transpose() * r.v_wi;
   r.accel_bias = accel_bias_;
   r.gyro_bias = gyro_bias_;
   // Discrete white noise of a continuous density sigma: sd = sigma / sqrt(dt) = sigma sqrt(rate).
@@ -47,6 +48,12 @@ ImuReading ImuSensor::sample(const CameraState& c) {
   r.sample.t = nextTime();
   r.sample.accel_b = r.ideal.f_i + accel_bias_ + sd_a * n_a;
   r.sample.gyro_b = r.ideal.omega_i + gyro_bias_ + sd_g * n_g;
+  if (cfg_.output == ImuConfig::Output::Velocity) {
+    r.velocity_output = true;
+    r.velocity.t = r.sample.t;
+    r.velocity.v_b = r.v_i + cfg_.velocity_noise_density * std::sqrt(cfg_.rate_hz) * n_a;
+    r.velocity.w_b = r.sample.gyro_b;
+  }
   // Random walk over one sample period: step sd = sigma_rw sqrt(dt).
   const double dt = 1.0 / cfg_.rate_hz;
   const double sd_ba = cfg_.accel_random_walk * std::sqrt(dt);

@@ -31,7 +31,10 @@ slam::SE3 imuPose(const slam::SE3& T_wc, const ImuConfig& cfg);
 /// One sample with its truth.
 struct ImuReading {
   int sensor = 1;          ///< the IMU's sensor id
-  slam::ImuSample sample;  ///< what the estimator gets
+  bool velocity_output = false;  ///< ImuConfig::Output::Velocity: `velocity` is what the estimator gets
+  slam::ImuSample sample;  ///< what the estimator gets (inertial output)
+  slam::BodyVelocity velocity;  ///< what the estimator gets (velocity output)
+  Eigen::Vector3d v_i = Eigen::Vector3d::Zero();  ///< true velocity of the IMU origin in the IMU frame [m/s]
   ImuIdeal ideal;          ///< the error-free readings
   slam::SE3 T_wi;          ///< true pose of the IMU frame (IMU to world)
   Eigen::Vector3d v_wi = Eigen::Vector3d::Zero();  ///< true velocity of the IMU origin, world frame [m/s]
@@ -54,9 +57,9 @@ class ImuSensor {
   double nextTime() const { return sampleTime(next_); }
 
   /// Sample `nextIndex()` of the camera in state `c` at nextTime() (the caller evaluates the
-  /// trajectory there). Draws, in order: 3 normals for the accelerometer noise,
-  /// 3 for the gyro (stream noise), then 3 + 3 for the bias random-walk step taken after the
-  /// sample (stream bias), also when a density is 0.
+  /// trajectory there). Draws, in order: 3 normals for the accelerometer noise (the linear
+  /// velocity's with velocity output), 3 for the gyro (stream noise), then 3 + 3 for the bias
+  /// random-walk step taken after the sample (stream bias), also when a density is 0.
   ImuReading sample(const CameraState& c);
 
  private:

@@ -189,6 +189,15 @@ struct SensorConfig {
   double outlier_rate = 0.0;    ///< probability that a measurement is replaced by a uniform pixel
   /// Sensor id of the camera in the event stream (`sensors:` list; `sensor:` is camera 0).
   int id = 0;
+  /// A rectified stereo pair (YAML: `stereo:` in the camera's section; docs/sensors.md): the
+  /// scenario's camera is the left one, the right one has the same intrinsics and sits
+  /// `baseline` along the left camera's x axis. Each frame then also gives a slam::StereoFrame
+  /// of [uL vL uR vR], after the mono frame of the left camera, with the same sensor id.
+  struct Stereo {
+    double baseline = 0.54;         ///< [m] (KITTI's is 0.54)
+    double min_disparity = 0.0;     ///< uL - uR of the true projections below this is not seen [px]
+  };
+  std::optional<Stereo> stereo;
 };
 
 /// A strapdown IMU rigidly mounted on the camera (docs/sensors.md): specific force and angular
@@ -196,6 +205,13 @@ struct SensorConfig {
 /// random-walk biases in the continuous-time densities of the Kalibr / OpenVINS convention.
 struct ImuConfig {
   int id = 1;                   ///< sensor id in the event stream (default: 1, 2, ... in list order)
+  /// `inertial`: specific force and angular rate (slam::ImuSample). `velocity`: the IMU frame's
+  /// linear and angular velocity in its own frame (slam::BodyVelocity), the form of the
+  /// KITTI-based visual-inertial course data, with white noise of density
+  /// velocity_noise_density (linear) and gyro_noise_density (angular, plus the gyro bias).
+  enum class Output { Inertial, Velocity };
+  Output output = Output::Inertial;
+  double velocity_noise_density = 0.015;  ///< linear velocity white noise [m/s/sqrt(Hz)]; discrete sd = density sqrt(rate) (0.047 m/s at 10 Hz)
   double rate_hz = 200.0;       ///< samples per second [Hz]; samples at t = k / rate_hz
   double accel_noise_density = 2.0e-3;   ///< white noise [m/s^2/sqrt(Hz)]; discrete sd = density sqrt(rate)
   double gyro_noise_density = 1.6968e-4; ///< white noise [rad/s/sqrt(Hz)]

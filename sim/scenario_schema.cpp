@@ -379,6 +379,16 @@ void readSensor(MapReader& r, SensorConfig& s) {
       r.diag().error(r.keyMark(key), r.at(key), "is for sensor type 'image' only (type is 'projection')");
     }
   }
+  if (auto st = r.section("stereo")) {
+    if (s.type != T::Projection)
+      r.diag().error(r.keyMark("stereo"), r.at("stereo"),
+                     "is for sensor type 'projection' only (image mode renders one camera)");
+    SensorConfig::Stereo stereo;
+    st->number("baseline", stereo.baseline, above(0));
+    st->number("min_disparity_px", stereo.min_disparity, atLeast(0));
+    st->finish();
+    s.stereo = stereo;
+  }
   r.number("search_radius_px", s.search_radius, above(0));
   r.number("texels_per_m", s.texels_per_m, above(0));
   if (auto f = r.section("frontend")) {
@@ -408,6 +418,9 @@ void readSensor(MapReader& r, SensorConfig& s) {
 
 void readImu(MapReader& r, ImuConfig& m) {
   r.integer("id", m.id, 0);
+  using O = ImuConfig::Output;
+  r.choice<O>("output", m.output, {{"inertial", O::Inertial}, {"velocity", O::Velocity}});
+  r.number("velocity_noise_density", m.velocity_noise_density, atLeast(0));
   r.number("rate_hz", m.rate_hz, {0.0, kMaxImuRateHz, true, false});
   r.number("accel_noise_density", m.accel_noise_density, atLeast(0));
   r.number("gyro_noise_density", m.gyro_noise_density, atLeast(0));

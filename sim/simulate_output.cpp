@@ -42,10 +42,22 @@ nlohmann::json simulateToDirectory(const Scenario& scenario, const SimulateOptio
   mtruth.line("frame,id,object,moving,outlier,u_true,v_true,depth");
 
   // IMU files only when the scenario has IMUs (docs/output-formats.md).
-  std::optional<TextFile> imu, imu_truth;
-  if (!scenario.imus.empty()) {
+  std::optional<TextFile> imu, velocity, imu_truth, stereo;
+  bool inertial = false, velocities = false;
+  for (const ImuConfig& c : scenario.imus) (c.output == ImuConfig::Output::Velocity ? velocities : inertial) = true;
+  if (inertial) {
     imu.emplace(dir.file("imu.csv"));
     imu->line("t,sensor,ax,ay,az,gx,gy,gz");
+  }
+  if (velocities) {
+    velocity.emplace(dir.file("velocity.csv"));
+    velocity->line("t,sensor,vx,vy,vz,wx,wy,wz");
+  }
+  if (scenario.sensor.stereo) {
+    stereo.emplace(dir.file("stereo_measurements.csv"));
+    stereo->line("frame,t,id,ul,vl,ur,vr,sigma");
+  }
+  if (!scenario.imus.empty()) {
     imu_truth.emplace(dir.file("imu_truth.csv"));
     imu_truth->line(
         "t,sensor,tx,ty,tz,qx,qy,qz,qw,vx,vy,vz,fx,fy,fz,wx,wy,wz,bax,bay,baz,bgx,bgy,bgz");
@@ -82,8 +94,13 @@ nlohmann::json simulateToDirectory(const Scenario& scenario, const SimulateOptio
     }
     for (const ImuReading& r : fr.imu) {
       const slam::ImuSample& m = r.sample;
-      imu->printf("%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", m.t, r.sensor, m.accel_b.x(), m.accel_b.y(),
-                  m.accel_b.z(), m.gyro_b.x(), m.gyro_b.y(), m.gyro_b.z());
+      if (r.velocity_output)
+        velocity->printf("%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", m.t, r.sensor, r.velocity.v_b.x(),
+                         r.velocity.v_b.y(), r.velocity.v_b.z(), r.velocity.w_b.x(), r.velocity.w_b.y(),
+                         r.velocity.w_b.z());
+      else
+        imu->printf("%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", m.t, r.sensor, m.accel_b.x(), m.accel_b.y(),
+                    m.accel_b.z(), m.gyro_b.x(), m.gyro_b.y(), m.gyro_b.z());
       const slam::Vec4 q = slam::rotationToQuat(r.T_wi.R);  // [w x y z]
       imu_truth->printf("%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", m.t, r.sensor, r.T_wi.t.x(),
                         r.T_wi.t.y(), r.T_wi.t.z(), q(1), q(2), q(3), q(0));
@@ -103,6 +120,10 @@ nlohmann::json simulateToDirectory(const Scenario& scenario, const SimulateOptio
       (mt.moving ? n_moving : n_static) += 1;
       n_outliers += mt.outlier ? 1 : 0;
     }
+    if (fr.stereo)
+      for (const slam::StereoFeature& f : fr.stereo->features)
+        stereo->printf("%d,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", fr.index, fr.t, f.id, f.z(0), f.z(1), f.z(2),
+                       f.z(3), f.sigma);
     const int nf = static_cast<int>(feats.size());
     min_per_frame = min_per_frame < 0 ? nf : std::min(min_per_frame, nf);
     max_per_frame = std::max(max_per_frame, nf);
@@ -113,10 +134,8 @@ nlohmann::json simulateToDirectory(const Scenario& scenario, const SimulateOptio
     if (options.progress) options.progress(fr.index + 1, total);
   }
   for (TextFile* f : {&cam, &rates, &state, &points, &objects, &meas, &mtruth}) f->close();
-  if (imu) {
-    imu->close();
-    imu_truth->close();
-  }
+  for (std::optional<TextFile>* f : {&imu, &velocity, &imu_truth, &stereo})
+    if (*f) (*f)->close();
   // The scenario as it ran (canonical text, --set overrides applied): `slambot replay` reads it.
   writeFileAtomic(dir.file("scenario.yaml"), scenario.canonical);
 

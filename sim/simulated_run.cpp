@@ -12,7 +12,12 @@ SimulatedRun::SimulatedRun(const Scenario& scenario, std::uint64_t run) : sim_(s
 const std::vector<slam::SensorEvent>& SimulatedRun::next() {
   frame_ = &sim_.step();
   events_.clear();
-  for (const ImuReading& r : frame_->imu) events_.push_back(slam::SensorEvent{r.sample.t, r.sensor, r.sample});
+  for (const ImuReading& r : frame_->imu) {
+    if (r.velocity_output)
+      events_.push_back(slam::SensorEvent{r.sample.t, r.sensor, r.velocity});
+    else
+      events_.push_back(slam::SensorEvent{r.sample.t, r.sensor, r.sample});
+  }
   const int camera = frame_->measurements.sensor;
   if (image_) {
     // The known target stays a projected fiducial; everything else comes from the image.
@@ -27,6 +32,7 @@ const std::vector<slam::SensorEvent>& SimulatedRun::next() {
     events_.push_back(slam::SensorEvent{frame_->t, camera, im});
   } else {
     events_.push_back(slam::SensorEvent{frame_->t, camera, frame_->measurements});
+    if (frame_->stereo) events_.push_back(slam::SensorEvent{frame_->t, camera, *frame_->stereo});
   }
   return events_;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <unordered_map>
 
 namespace sim {
 
@@ -24,7 +25,8 @@ Simulation::Simulation(const Scenario& scenario, std::uint64_t run)
       jitter_rng_(scenario.seed, run, "jitter"),
       noise_rng_(scenario.seed, run, "noise"),
       dropout_rng_(scenario.seed, run, "dropout"),
-      outlier_rng_(scenario.seed, run, "outliers") {
+      outlier_rng_(scenario.seed, run, "outliers"),
+      stereo_rng_(scenario.seed, run, "stereo/noise") {
   world_ = std::make_unique<World>(scenario_, run_);
   const TrajectoryConfig& tc = scenario_.camera.trajectory;
   if (tc.type == TrajectoryConfig::Type::Body) {
@@ -54,6 +56,44 @@ CameraState Simulation::cameraAt(double t) const {
   return applyJitter(base, jitter_->at(t));
 }
 
+void Simulation::measureStereo(const render::Scene& scene) {
+  const SensorConfig::Stereo& st = *scenario_.sensor.stereo;
+  const slam::Pinhole& cam = scenario_.camera.intrinsics;
+  render::Scene right = scene;
+  right.T_wc.t = scene.T_wc.t + scene.T_wc.R * Eigen::Vector3d(st.baseline, 0.0, 0.0);
+  std::unordered_map<int, const render::ScenePoint*> by_id;
+  for (const render::ScenePoint& p : scene.points) by_id[p.id] = &p;
+  slam::StereoFrame f;
+  f.index = current_.index;
+  f.t = current_.t;
+  const slam::Frame& left = current_.measurements;
+  for (std::size_t i = 0; i < left.features.size(); ++i) {
+    const slam::FeatureMeasurement& m = left.features[i];
+    const render::MeasurementTruth& mt = current_.truth.measurements[i];
+    // Four draws per left measurement, seen on the right or not: a point's noise does not
+    // depend on which other points are visible.
+    const double n_u = stereo_rng_.normal(), n_v = stereo_rng_.normal();
+    const double o_u = stereo_rng_.uniform(0.0, cam.width), o_v = stereo_rng_.uniform(0.0, cam.height);
+    const auto it = by_id.find(m.id);
+    if (it == by_id.end()) continue;
+    Eigen::Vector2d uv_r;
+    if (sensor_.visibility(right, it->second->p_w, &uv_r) != render::Visibility::Measured) continue;
+    if (!(mt.uv_true.x() - uv_r.x() >= st.min_disparity)) continue;
+    slam::StereoFeature sf;
+    sf.id = m.id;
+    sf.sigma = m.sigma;
+    sf.z.head<2>() = m.uv;
+    sf.z.tail<2>() = mt.outlier ? Eigen::Vector2d(o_u, o_v) : Eigen::Vector2d(uv_r.x() + m.sigma * n_u, uv_r.y() + m.sigma * n_v);
+    f.features.push_back(sf);
+    StereoTruth tr;
+    tr.id = m.id;
+    tr.z_true << mt.uv_true, uv_r;
+    tr.outlier = mt.outlier;
+    current_.stereo_truth.push_back(tr);
+  }
+  current_.stereo = std::move(f);
+}
+
 const SimFrame& Simulation::step() {
   assert(!done());
   if (next_ > 0) world_->advanceFrame();
@@ -67,6 +107,7 @@ const SimFrame& Simulation::step() {
       sensor_.measure(scene, {&noise_rng_, &dropout_rng_, &outlier_rng_}, &current_.truth);
   current_.measurements.index = next_;
   current_.measurements.sensor = scenario_.sensor.id;
+  if (scenario_.sensor.stereo) measureStereo(scene);
   for (ImuSensor& imu : imus_)
     while (imu.nextTime() <= t) current_.imu.push_back(imu.sample(cameraAt(imu.nextTime())));
   // One IMU's samples are in time order already; several are merged, ties in IMU order.

@@ -4,6 +4,7 @@
 // Each step yields the camera's measurements and, apart from them, the truth.
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "render/projection_sensor.hpp"
@@ -17,6 +18,13 @@
 namespace sim {
 
 /// Everything about one frame: what the estimator may see (`measurements`) and the truth.
+/// Truth of one stereo observation.
+struct StereoTruth {
+  int id = -1;
+  Eigen::Vector4d z_true = Eigen::Vector4d::Zero();  ///< noise-free [uL vL uR vR] [px]
+  bool outlier = false;                              ///< the left pixel is an outlier (the right one too)
+};
+
 struct SimFrame {
   int index = 0;
   double t = 0.0;
@@ -28,6 +36,11 @@ struct SimFrame {
   /// The IMU samples since the previous frame, t in (t_prev, t] (frame 0: t = 0), in time
   /// order, samples of equal time in the order of the scenario's IMUs.
   std::vector<ImuReading> imu;
+  /// With SensorConfig::stereo: the left camera's measurements (`measurements`, the same
+  /// pixels) with their right-image pixels, for the points the right camera sees too; truth
+  /// parallel to stereo->features.
+  std::optional<slam::StereoFrame> stereo;
+  std::vector<StereoTruth> stereo_truth;
 };
 
 class Simulation {
@@ -51,6 +64,8 @@ class Simulation {
   CameraState cameraAt(double t) const;
 
  private:
+  void measureStereo(const render::Scene& scene);
+
   Scenario scenario_;
   std::uint64_t run_;
   std::unique_ptr<World> world_;
@@ -60,6 +75,7 @@ class Simulation {
   render::ProjectionSensor sensor_;
   std::vector<ImuSensor> imus_;
   slam::Rng jitter_rng_, noise_rng_, dropout_rng_, outlier_rng_;
+  slam::Rng stereo_rng_;  // "stereo/noise": the right pixels' noise and outliers
   int frame_count_ = 0;
   int next_ = 0;
   SimFrame current_;

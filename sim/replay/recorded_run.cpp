@@ -1,5 +1,6 @@
 #include "sim/replay/recorded_run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -149,9 +150,12 @@ RecordedRun::RecordedRun(const std::string& folder_name, int targets, int camera
   if (frames_.empty()) throw RecordError(m.path + ": no frames (no measurements and no camera truth)");
   for (RecordedFrame& f : frames_) f.frame.sensor = camera;
 
-  // IMU samples: each goes with the first frame at or after it, before that frame's camera event.
-  if (fs::exists(folder / "imu.csv", ec)) {
-    const Table u = readTable(folder, "imu.csv", "t,sensor,ax,ay,az,gx,gy,gz");
+  // IMU samples (imu.csv: inertial; velocity.csv: body velocities): each goes with the first
+  // frame at or after it, before that frame's camera event.
+  for (const bool velocity : {false, true}) {
+    const std::string name = velocity ? "velocity.csv" : "imu.csv";
+    if (!fs::exists(folder / name, ec)) continue;
+    const Table u = readTable(folder, name, velocity ? "t,sensor,vx,vy,vz,wx,wy,wz" : "t,sensor,ax,ay,az,gx,gy,gz");
     std::size_t f = 0;
     double last_t = -INFINITY;
     for (const CsvRow& r : u.rows) {
@@ -166,6 +170,12 @@ RecordedRun::RecordedRun(const std::string& folder_name, int targets, int camera
         s.sample.accel_b(i) = u.real(r, static_cast<std::size_t>(2 + i));
         s.sample.gyro_b(i) = u.real(r, static_cast<std::size_t>(5 + i));
       }
+      if (velocity) {
+        s.velocity = true;
+        s.body.t = s.sample.t;
+        s.body.v_b = s.sample.accel_b;
+        s.body.w_b = s.sample.gyro_b;
+      }
       while (f < frames_.size() && frames_[f].frame.t < s.sample.t) ++f;
       if (f == frames_.size())
         throw RecordError(u.at(r, 0) + ": t = " + r.cells[0] +
@@ -174,6 +184,47 @@ RecordedRun::RecordedRun(const std::string& folder_name, int targets, int camera
       frames_[f].imu.push_back(s);
       ++imu_samples_;
     }
+  }
+  for (RecordedFrame& fr : frames_)
+    std::stable_sort(fr.imu.begin(), fr.imu.end(),
+                     [](const RecordedImu& a, const RecordedImu& b) { return a.sample.t < b.sample.t; });
+
+  // Stereo observations: a StereoFrame after the camera frame of the same index.
+  if (fs::exists(folder / "stereo_measurements.csv", ec)) {
+    const Table st = readTable(folder, "stereo_measurements.csv", "frame,t,id,ul,vl,ur,vr,sigma");
+    int last_frame = -1, last_id = -1;
+    for (const CsvRow& r : st.rows) {
+      const int index = st.integer(r, 0, 0);
+      const double t = st.real(r, 1);
+      slam::StereoFeature f;
+      f.id = st.integer(r, 2, 0);
+      for (int i = 0; i < 4; ++i) f.z(i) = st.real(r, static_cast<std::size_t>(3 + i));
+      f.sigma = st.real(r, 7);
+      if (!(f.sigma > 0.0)) throw RecordError(st.at(r, 7) + ": expected a standard deviation > 0");
+      if (index < last_frame || (index == last_frame && f.id <= last_id))
+        throw RecordError(st.at(r, 0) + ": rows must be sorted by frame, then by id, without repeats");
+      last_frame = index;
+      last_id = f.id;
+      const auto it = frame_at.find(index);
+      if (it == frame_at.end())
+        throw RecordError(st.at(r, 0) + ": frame " + std::to_string(index) + " is not a frame of measurements.csv");
+      RecordedFrame& fr = frames_[it->second];
+      if (std::abs(fr.frame.t - t) > 1e-6)
+        throw RecordError(st.at(r, 1) + ": time differs from frame " + std::to_string(index) + "'s");
+      if (!fr.stereo) {
+        fr.stereo.emplace();
+        fr.stereo->index = index;
+        fr.stereo->t = fr.frame.t;
+      }
+      fr.stereo->features.push_back(f);
+    }
+    // A frame without a row still gets its (empty) stereo frame, as the simulator gives it.
+    for (RecordedFrame& fr : frames_)
+      if (!fr.stereo) {
+        fr.stereo.emplace();
+        fr.stereo->index = fr.frame.index;
+        fr.stereo->t = fr.frame.t;
+      }
   }
 
   // Points and objects.
@@ -228,12 +279,19 @@ RecordedRun::RecordedRun(const std::string& folder_name, int targets, int camera
 const std::vector<slam::SensorEvent>& RecordedRun::next() {
   cur_ = next_++;
   events_.clear();
-  for (const RecordedImu& s : frames_[cur_].imu) events_.push_back(slam::SensorEvent{s.sample.t, s.sensor, s.sample});
+  for (const RecordedImu& s : frames_[cur_].imu) {
+    if (s.velocity)
+      events_.push_back(slam::SensorEvent{s.sample.t, s.sensor, s.body});
+    else
+      events_.push_back(slam::SensorEvent{s.sample.t, s.sensor, s.sample});
+  }
   slam::SensorEvent e;
   e.t = frames_[cur_].frame.t;
   e.sensor = frames_[cur_].frame.sensor;
   e.data = frames_[cur_].frame;
   events_.push_back(std::move(e));
+  if (frames_[cur_].stereo)
+    events_.push_back(slam::SensorEvent{frames_[cur_].frame.t, frames_[cur_].frame.sensor, *frames_[cur_].stereo});
   return events_;
 }
 

@@ -7,6 +7,7 @@
 // gives the bytes of `slambot run`.
 
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -57,11 +58,14 @@ class RecordedRun : public RunSource {
   };
   struct RecordedImu {
     int sensor = 0;
-    slam::ImuSample sample;
+    bool velocity = false;     // from velocity.csv: `body` is the event
+    slam::ImuSample sample;    // from imu.csv (t also for velocity samples)
+    slam::BodyVelocity body;
   };
   struct RecordedFrame {
     slam::Frame frame;
-    std::vector<RecordedImu> imu;        // samples in (previous frame's t, t], in file order
+    std::vector<RecordedImu> imu;        // samples in (previous frame's t, t], in time order (ties: imu.csv first)
+    std::optional<slam::StereoFrame> stereo;  // stereo_measurements.csv
     CameraState camera;
     std::map<int, MovingPoint> moving;   // object features by id
     std::vector<ObjectTruth> objects;    // by object index

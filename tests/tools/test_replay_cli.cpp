@@ -140,3 +140,42 @@ TEST_CASE("an IMU in the stream: run and replay give the bytes of the run withou
   CHECK(!fs::exists(bad));
   for (const fs::path& p : {plain, ran, sim, rep}) fs::remove_all(p);
 }
+
+TEST_CASE("stereo frames and body velocities in the stream: run and replay agree, files named on errors",
+          "[cli][replay][stereo][imu][scenario]") {
+  // A stereo pair and a velocity-output IMU add events MonoSLAM does not take: its numbers stay
+  // those of the plain run, and the folder's stereo_measurements.csv and velocity.csv replay
+  // to the same bytes and the same event counts.
+  const fs::path plain = scratch("st_plain"), ran = scratch("st_run"), sim = scratch("st_sim"), rep = scratch("st_rep");
+  const std::string common = kScenarios + "room_static.yaml --set duration=1 --seed 3";
+  const std::string extra = " --set 'sensor.stereo={baseline: 0.25}' --set 'sensors=[{imu: {output: velocity, rate_hz: 20}}]'";
+  REQUIRE(run("run " + common + " --out " + plain.string()).code == 0);
+  Result r = run("run " + common + extra + " --out " + ran.string());
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.find("sensor        body_velocity 1: 21 of 21 events not used by monoslam") != std::string::npos);
+  CHECK(r.out.find("sensor        stereo 0: 31 of 31 events not used by monoslam") != std::string::npos);
+  REQUIRE(run("simulate " + common + extra + " --out " + sim.string()).code == 0);
+  CHECK(fs::exists(sim / "stereo_measurements.csv"));
+  CHECK(fs::exists(sim / "velocity.csv"));
+  CHECK_FALSE(fs::exists(sim / "imu.csv"));
+  r = run("replay " + sim.string() + " --out " + rep.string());
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.find("sensor        stereo 0: 31 of 31 events not used by monoslam") != std::string::npos);
+  for (const char* f : {"est_cam.tum", "est_cam_cov.txt", "metrics.csv"}) {
+    INFO(f);
+    CHECK(readText(plain / f) == readText(ran / f));
+    CHECK(readText(ran / f) == readText(rep / f));
+  }
+  // A stereo row of a frame that is not one is named by file and line.
+  std::ofstream(sim / "stereo_measurements.csv", std::ios::app) << "999,33.3,5,1,2,3,4,1\n";
+  const fs::path bad = scratch("st_bad");
+  r = run("replay " + sim.string() + " --out " + bad.string());
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK(r.out.find("stereo_measurements.csv:") != std::string::npos);
+  CHECK(r.out.find("frame 999 is not a frame") != std::string::npos);
+  CHECK(!fs::exists(bad));
+  for (const fs::path& p : {plain, ran, sim, rep}) fs::remove_all(p);
+}
