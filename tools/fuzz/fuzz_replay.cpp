@@ -43,7 +43,8 @@ void removeFolder() {
 }
 
 const std::set<std::string> kFiles = {"measurements.csv", "truth_cam_state.csv", "truth_cam.tum",
-                                      "imu.csv",          "truth_points.csv",    "truth_objects.csv"};
+                                      "imu.csv",          "truth_points.csv",    "truth_objects.csv",
+                                      "velocity.csv",     "stereo_measurements.csv"};
 
 }  // namespace
 
