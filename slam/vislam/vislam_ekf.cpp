@@ -1,0 +1,513 @@
+// The visual-inertial EKF on SE(3); the equations are in docs/vislam.md, "The estimator".
+#include "slam/vislam/vislam_ekf.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "slam/util/chi_square.hpp"
+
+namespace slam {
+
+namespace {
+
+using Mat33 = Eigen::Matrix3d;
+
+// The stereo measurement reduced to the three rows that carry information about the state,
+// y = A z = [uL, (vL + vR) / 2, uR]: the model predicts vL = vR, so the fourth independent
+// combination vL - vR has a zero Jacobian and noise uncorrelated with y (R = sigma^2 I), and
+// dropping it changes neither the correction nor the posterior covariance (docs/vislam.md).
+Mat34 reductionA() {
+  Mat34 A;
+  A << 1, 0, 0, 0,  //
+      0, 0.5, 0, 0.5,  //
+      0, 0, 1, 0;
+  return A;
+}
+
+}  // namespace
+
+const char* vislamModeName(VislamMode m) {
+  switch (m) {
+    case VislamMode::DeadReckoning: return "dead_reckoning";
+    case VislamMode::Localize: return "localize";
+    case VislamMode::Map: return "map";
+    case VislamMode::Slam: return "slam";
+  }
+  return "?";
+}
+
+Mat6 VislamOptions::defaultW() {
+  const double delta = 0.1, sv = 0.05, sw = 0.005;
+  Vec6 d;
+  d << Vec3::Constant(sv * sv * delta), Vec3::Constant(sw * sw * delta);
+  return d.asDiagonal();
+}
+
+std::string validateVislamOptions(const VislamOptions& o) {
+  std::ostringstream os;
+  if (!o.W.allFinite() || (o.W - o.W.transpose()).cwiseAbs().maxCoeff() > 1e-12 * (1.0 + o.W.cwiseAbs().maxCoeff())) {
+    os << "W must be a finite symmetric 6x6 matrix";
+  } else if (Eigen::SelfAdjointEigenSolver<Mat6>(o.W).eigenvalues().minCoeff() < -1e-15 * (1.0 + o.W.norm())) {
+    os << "W must be positive semi-definite";
+  } else if (!(o.gate_alpha < 1.0) || std::isnan(o.gate_alpha)) {
+    os << "gate_alpha must be < 1 (<= 0: no gate), got " << o.gate_alpha;
+  } else if (!(o.max_depth > 0.0)) {
+    os << "max_depth must be > 0 [m], got " << o.max_depth;
+  } else if (!(o.max_vertical_px >= 0.0)) {
+    os << "max_vertical_px must be >= 0 [px], got " << o.max_vertical_px;
+  } else if (o.max_landmarks < 0) {
+    os << "max_landmarks must be >= 0, got " << o.max_landmarks;
+  } else if (o.drop_after_frames < 1) {
+    os << "drop_after_frames must be >= 1, got " << o.drop_after_frames;
+  } else if (o.grid_cols < 1 || o.grid_rows < 1) {
+    os << "grid_cols and grid_rows must be >= 1, got " << o.grid_cols << " x " << o.grid_rows;
+  } else if (!(o.converged_ratio > 0.0)) {
+    os << "converged_ratio must be > 0, got " << o.converged_ratio;
+  } else if (o.full_psd_check_every < 0) {
+    os << "full_psd_check_every must be >= 0, got " << o.full_psd_check_every;
+  }
+  return os.str();
+}
+
+void VislamRejections::add(const VislamRejections& o) {
+  non_positive_disparity += o.non_positive_disparity;
+  too_far += o.too_far;
+  vertical_mismatch += o.vertical_mismatch;
+  behind_camera += o.behind_camera;
+  gated += o.gated;
+}
+
+struct VislamEkf::Observation {
+  int id = -1;
+  int slot = -1;  // index in slots_; -1: a known-map landmark (not in the state)
+  Vec3 nu;        // reduced innovation A (z - h)
+  Mat36 H_T;      // w.r.t. the pose perturbation
+  Mat33 H_m;      // w.r.t. the landmark
+  Mat33 R;        // reduced measurement noise (plus a known landmark's own uncertainty)
+  Eigen::Vector2d pixel;  // left pixel, for the new-landmark grid
+};
+
+VislamEkf::VislamEkf(const StereoRig& rig, const VislamOptions& options, const InitialPose& init)
+    : rig_(rig), options_(options), t_(init.t0), T_wi_(init.T_wi), innovation_health_(options.health) {
+  std::string e = validateStereoRig(rig);
+  if (!e.empty()) throw std::invalid_argument("stereo rig: " + e);
+  e = validateVislamOptions(options);
+  if (!e.empty()) throw std::invalid_argument("vislam options: " + e);
+  if (!init.P.allFinite()) throw std::invalid_argument("vislam initial pose: covariance must be finite");
+  min_disparity_ = rig.fx * rig.b / options.max_depth;
+  gate_ = options.gate_alpha > 0.0 ? chiSquareQuantile(1.0 - options.gate_alpha, 3) : 0.0;
+  const bool has_map = options.mode == VislamMode::Map || options.mode == VislamMode::Slam;
+  const int capacity = 6 + (has_map ? 3 * options.max_landmarks : 0);
+  P_ = Eigen::MatrixXd::Zero(capacity, capacity);
+  P_.topLeftCorner<6, 6>() = 0.5 * (init.P + init.P.transpose());
+  if (options.mode == VislamMode::Map) P_.topLeftCorner<6, 6>().setZero();  // poses are given
+}
+
+std::string VislamEkf::name() const { return std::string("vislam_") + vislamModeName(options_.mode); }
+
+void VislamEkf::addKnownLandmark(int id, const Vec3& m_w, const Mat3& P) {
+  if (options_.mode != VislamMode::Localize) return;
+  known_[id] = Known{m_w, 0.5 * (P + P.transpose())};
+}
+
+void VislamEkf::advance(double t) {
+  ScopedTimer timer(&seconds_);
+  predictTo(t);
+}
+
+bool VislamEkf::process(const SensorEvent& event) {
+  ScopedTimer timer(&seconds_);
+  switch (event.kind()) {
+    case SensorKind::BodyVelocity: {
+      const auto& bv = std::get<BodyVelocity>(event.data);
+      predictTo(bv.t);  // the previous sample holds up to this one
+      u_ << bv.v_b, bv.w_b;
+      return true;
+    }
+    case SensorKind::Stereo:
+      processFrame(std::get<StereoFrame>(event.data));
+      return true;
+    case SensorKind::KnownPose:
+      if (options_.mode != VislamMode::Map) return false;
+      setKnownPose(std::get<KnownPose>(event.data));
+      return true;
+    default:
+      return false;
+  }
+}
+
+void VislamEkf::predictTo(double t) {
+  if (diverged() || !(t > t_)) return;
+  const double tau = t - t_;
+  t_ = t;
+  Mat6 F;
+  T_wi_ = predictImuPose(T_wi_, u_, tau, &F);
+  if (options_.mode == VislamMode::Map) return;  // the pose is taken as known: no covariance
+  const Mat6 Jr = se3RightJacobian(tau * u_);
+  auto P = P_.topLeftCorner(n_, n_);
+  const Mat6 Pxx = P.topLeftCorner<6, 6>();
+  Mat6 Pn = F * Pxx * F.transpose() + tau * Jr * options_.W * Jr.transpose();
+  P.topLeftCorner<6, 6>() = 0.5 * (Pn + Pn.transpose());
+  if (n_ > 6) {
+    P.topRightCorner(6, n_ - 6) = F * P.topRightCorner(6, n_ - 6);
+    P.bottomLeftCorner(n_ - 6, 6) = P.topRightCorner(6, n_ - 6).transpose();
+  }
+}
+
+void VislamEkf::setKnownPose(const KnownPose& kp) {
+  predictTo(kp.t);
+  if (diverged()) return;
+  T_wi_ = options_.known_pose_frame == KnownPoseFrame::Camera ? compose(kp.T_wc, inverse(rig_.T_imu_cam)) : kp.T_wc;
+}
+
+void VislamEkf::processFrame(const StereoFrame& frame) {
+  predictTo(frame.t);
+  report_ = VislamFrameReport{};
+  report_.frame = frames_;
+  report_.measured = static_cast<int>(frame.features.size());
+  const int k_frame = frames_++;
+  if (diverged()) return;
+  if (options_.mode == VislamMode::DeadReckoning) {
+    report_.landmarks = 0;
+    checkHealthy(k_frame);
+    innovation_health_.addFrame(k_frame, 0.0, 0, 0, 0);
+    return;
+  }
+  const bool pose_estimated = options_.mode != VislamMode::Map;
+  const bool maps = options_.mode == VislamMode::Map || options_.mode == VislamMode::Slam;
+  const Mat34 A = reductionA();
+  const auto P = P_.topLeftCorner(n_, n_);
+  std::vector<Observation> obs;
+  std::vector<int> candidates;  // indices in frame.features
+  std::vector<Eigen::Vector2d> occupied;  // left pixels of measured landmarks in the state
+  std::set<int> seen;
+  VislamRejections& rej = report_.rejected;
+  int measured_known = 0;
+  for (std::size_t i = 0; i < frame.features.size(); ++i) {
+    const StereoFeature& f = frame.features[i];
+    if (!seen.insert(f.id).second) continue;  // a repeated id: the first one counts
+    const double d = f.z(0) - f.z(2);
+    if (!(d > 0.0)) {
+      ++rej.non_positive_disparity;
+      continue;
+    }
+    if (d < min_disparity_) {
+      ++rej.too_far;
+      continue;
+    }
+    if (!(std::abs(f.z(1) - f.z(3)) <= options_.max_vertical_px)) {
+      ++rej.vertical_mismatch;
+      continue;
+    }
+    const auto slot_it = slot_of_.find(f.id);
+    const auto known_it = known_.find(f.id);
+    if (slot_it == slot_of_.end() && known_it == known_.end()) {
+      if (maps) candidates.push_back(static_cast<int>(i));
+      continue;
+    }
+    ++measured_known;
+    Observation o;
+    o.id = f.id;
+    o.pixel = f.z.head<2>();
+    occupied.push_back(o.pixel);
+    o.slot = slot_it != slot_of_.end() ? slot_it->second : -1;
+    const Vec3 m_w = o.slot >= 0 ? slots_[o.slot].m_w : known_it->second.m_w;
+    if (!(cameraPoint(rig_, T_wi_, m_w).z() > 1e-9)) {
+      ++rej.behind_camera;
+      continue;
+    }
+    Mat46 J_z_T;
+    Mat43 J_z_m;
+    const Vec4 h = stereoProject(rig_, T_wi_, m_w, &J_z_T, &J_z_m);
+    o.nu = A * (f.z - h);
+    o.H_T = pose_estimated ? Mat36(A * J_z_T) : Mat36::Zero();
+    o.H_m = A * J_z_m;
+    const double s2 = f.sigma * f.sigma;
+    o.R = Vec3(s2, 0.5 * s2, s2).asDiagonal();
+    if (o.slot < 0) o.R += o.H_m * known_it->second.P * o.H_m.transpose();
+    // The measurement's own innovation covariance, from the pose and its landmark block.
+    Mat33 S = o.H_T * P.topLeftCorner<6, 6>() * o.H_T.transpose() + o.R;
+    if (o.slot >= 0) {
+      const int off = offsetOf(o.slot);
+      const Mat33 cross = o.H_T * P.block<6, 3>(0, off) * o.H_m.transpose();
+      S += cross + cross.transpose() + o.H_m * P.block<3, 3>(off, off) * o.H_m.transpose();
+    }
+    Eigen::LLT<Mat33> llt(0.5 * (S + S.transpose()));
+    const double chi2 = llt.info() == Eigen::Success ? o.nu.dot(llt.solve(o.nu)) : INFINITY;
+    if (gate_ > 0.0 && !(chi2 <= gate_)) {
+      ++rej.gated;
+      continue;
+    }
+    obs.push_back(o);
+  }
+  fuse(obs);
+  if (!diverged()) {
+    for (const Observation& o : obs)
+      if (o.slot >= 0) slots_[o.slot].last_fused = k_frame;
+    report_.matched = static_cast<int>(obs.size());
+    dropStale(k_frame);
+    if (maps) addLandmarks(frame, candidates, occupied);
+    report_.landmarks = static_cast<int>(slots_.size());
+    checkHealthy(k_frame);
+  }
+  rejected_total_.add(rej);
+  innovation_health_.addFrame(k_frame, report_.nis, report_.nis_dof, measured_known, rej.gated);
+}
+
+void VislamEkf::fuse(std::vector<Observation>& obs) {
+  if (obs.empty()) return;
+  const bool pose_estimated = options_.mode != VislamMode::Map;
+  const int m = static_cast<int>(obs.size());
+  const int M = 3 * m;
+  auto P = P_.topLeftCorner(n_, n_);
+  // P H^T column block by column block: the pose columns and one landmark's, O(n m).
+  Eigen::MatrixXd PHt(n_, M);
+  for (int k = 0; k < m; ++k) {
+    const Observation& o = obs[static_cast<std::size_t>(k)];
+    auto col = PHt.middleCols<3>(3 * k);
+    if (pose_estimated)
+      col.noalias() = P.leftCols<6>() * o.H_T.transpose();
+    else
+      col.setZero();
+    if (o.slot >= 0) col.noalias() += P.middleCols<3>(offsetOf(o.slot)) * o.H_m.transpose();
+  }
+  // S = H (P H^T) + R, reading only the rows of each measurement's blocks, O(m^2).
+  Eigen::MatrixXd S(M, M);
+  Eigen::VectorXd nu(M);
+  for (int k = 0; k < m; ++k) {
+    const Observation& o = obs[static_cast<std::size_t>(k)];
+    auto rows = S.middleRows<3>(3 * k);
+    if (pose_estimated)
+      rows.noalias() = o.H_T * PHt.topRows<6>();
+    else
+      rows.setZero();
+    if (o.slot >= 0) rows.noalias() += o.H_m * PHt.middleRows<3>(offsetOf(o.slot));
+    S.block<3, 3>(3 * k, 3 * k) += o.R;
+    nu.segment<3>(3 * k) = o.nu;
+  }
+  S = 0.5 * (S + S.transpose()).eval();
+  Eigen::LLT<Eigen::MatrixXd> llt(S);
+  if (llt.info() != Eigen::Success) {
+    divergence_ = "frame " + std::to_string(report_.frame) + ": innovation covariance of " + std::to_string(m) +
+                  " measurements not positive definite";
+    obs.clear();
+    return;
+  }
+  // S = L L^T, B = P H^T L^-T: the correction B (L^-1 nu), the posterior P - B B^T.
+  Eigen::MatrixXd Bt = PHt.transpose();
+  llt.matrixL().solveInPlace(Bt);
+  Eigen::VectorXd w = nu;
+  llt.matrixL().solveInPlace(w);
+  report_.nis = w.squaredNorm();
+  report_.nis_dof = M;
+  Eigen::VectorXd dx(n_);
+  dx.noalias() = Bt.transpose() * w;
+  P.selfadjointView<Eigen::Lower>().rankUpdate(Bt.transpose(), -1.0);
+  P.triangularView<Eigen::StrictlyUpper>() = P.transpose();
+  for (std::size_t k = 0; k < slots_.size(); ++k) slots_[k].m_w += dx.segment<3>(offsetOf(static_cast<int>(k)));
+  if (pose_estimated) {
+    const Vec6 dxi = dx.head<6>();
+    T_wi_ = liePlus(T_wi_, dxi);
+    if (options_.reset_covariance) {
+      // The error about the corrected pose is Jr_SE3(dxi) times the error about the prior one.
+      const Mat6 G = se3RightJacobian(dxi);
+      P.topRows<6>() = (G * P.topRows<6>()).eval();
+      P.leftCols<6>() = (P.leftCols<6>() * G.transpose()).eval();
+    }
+  }
+}
+
+LandmarkEstimate VislamEkf::estimateOf(int id, const Vec3& m_w, const Mat3& Pm, int first_frame) const {
+  LandmarkEstimate e;
+  e.id = id;
+  e.kind = LandmarkKind::Xyz;
+  e.euclidean = true;
+  e.p_w = m_w;
+  e.P_p = Pm;
+  e.first_frame = first_frame;
+  const double largest = Eigen::SelfAdjointEigenSolver<Mat3>(Pm, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
+  const Vec3 c_w = compose(T_wi_, rig_.T_imu_cam).t;
+  e.converged = std::sqrt(std::max(largest, 0.0)) < options_.converged_ratio * (m_w - c_w).norm();
+  return e;
+}
+
+void VislamEkf::removeSlot(int k) {
+  const int off = offsetOf(k);
+  const Slot& s = slots_[static_cast<std::size_t>(k)];
+  left_state_[s.id] = estimateOf(s.id, s.m_w, P_.block<3, 3>(off, off), s.first_frame);
+  slot_of_.erase(s.id);
+  const int last = static_cast<int>(slots_.size()) - 1;
+  if (k != last) {
+    // Move the last landmark into the freed rows and columns (its diagonal block follows).
+    const int lo = offsetOf(last);
+    P_.block(off, 0, 3, n_) = P_.block(lo, 0, 3, n_);
+    P_.block(0, off, n_, 3) = P_.block(0, lo, n_, 3);
+    slots_[static_cast<std::size_t>(k)] = slots_[static_cast<std::size_t>(last)];
+    slot_of_[slots_[static_cast<std::size_t>(k)].id] = k;
+  }
+  slots_.pop_back();
+  P_.block(n_ - 3, 0, 3, n_).setZero();
+  P_.block(0, n_ - 3, n_, 3).setZero();
+  n_ -= 3;
+}
+
+void VislamEkf::dropStale(int frame) {
+  for (int k = static_cast<int>(slots_.size()) - 1; k >= 0; --k) {
+    if (frame - slots_[static_cast<std::size_t>(k)].last_fused >= options_.drop_after_frames) {
+      removeSlot(k);
+      ++report_.dropped;
+    }
+  }
+}
+
+void VislamEkf::addLandmarks(const StereoFrame& frame, const std::vector<int>& candidates,
+                             const std::vector<Eigen::Vector2d>& occupied) {
+  int free = options_.max_landmarks - static_cast<int>(slots_.size());
+  if (free <= 0 || candidates.empty()) return;
+  const int cells = options_.grid_cols * options_.grid_rows;
+  auto cellOf = [&](const Eigen::Vector2d& px) {
+    const int c = std::clamp(static_cast<int>(std::floor(px.x() / rig_.width * options_.grid_cols)), 0, options_.grid_cols - 1);
+    const int r = std::clamp(static_cast<int>(std::floor(px.y() / rig_.height * options_.grid_rows)), 0, options_.grid_rows - 1);
+    return r * options_.grid_cols + c;
+  };
+  std::vector<int> count(static_cast<std::size_t>(cells), 0);
+  for (const auto& px : occupied) ++count[static_cast<std::size_t>(cellOf(px))];
+  // Per cell, the candidate of smallest id.
+  std::vector<int> best(static_cast<std::size_t>(cells), -1);
+  for (int i : candidates) {
+    const StereoFeature& f = frame.features[static_cast<std::size_t>(i)];
+    int& b = best[static_cast<std::size_t>(cellOf(f.z.head<2>()))];
+    if (b < 0 || f.id < frame.features[static_cast<std::size_t>(b)].id) b = i;
+  }
+  std::vector<int> order;
+  for (int c = 0; c < cells; ++c)
+    if (best[static_cast<std::size_t>(c)] >= 0) order.push_back(c);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const int ca = count[static_cast<std::size_t>(a)], cb = count[static_cast<std::size_t>(b)];
+    if (ca != cb) return ca < cb;
+    return frame.features[static_cast<std::size_t>(best[static_cast<std::size_t>(a)])].id <
+           frame.features[static_cast<std::size_t>(best[static_cast<std::size_t>(b)])].id;
+  });
+  for (int c : order) {
+    if (free-- <= 0) break;
+    addLandmark(frame.features[static_cast<std::size_t>(best[static_cast<std::size_t>(c)])], report_.frame);
+    ++report_.added;
+  }
+}
+
+void VislamEkf::addLandmark(const StereoFeature& f, int frame) {
+  Mat34 J_m_z;
+  Mat36 J_m_T;
+  const Vec3 m_w = stereoTriangulate(rig_, T_wi_, f.z, &J_m_z, &J_m_T);
+  const int off = n_;
+  // Rows of the new block: J_m_T P_x* (its cross-covariance with the pose and, through the
+  // pose, with every landmark), and its own block with the pixel noise.
+  P_.block(off, 0, 3, n_).noalias() = J_m_T * P_.block(0, 0, 6, n_);
+  P_.block(0, off, n_, 3) = P_.block(off, 0, 3, n_).transpose();
+  const Mat3 Pmm = J_m_T * P_.topLeftCorner<6, 6>() * J_m_T.transpose() +
+                   f.sigma * f.sigma * J_m_z * J_m_z.transpose();
+  P_.block<3, 3>(off, off) = 0.5 * (Pmm + Pmm.transpose());
+  n_ += 3;
+  Slot s;
+  s.id = f.id;
+  s.m_w = m_w;
+  s.first_frame = frame;
+  s.last_fused = frame;
+  slot_of_[f.id] = static_cast<int>(slots_.size());
+  slots_.push_back(s);
+}
+
+bool VislamEkf::checkHealthy(int frame) {
+  const auto P = P_.topLeftCorner(n_, n_);
+  std::string problem;
+  bool landmarks_finite = true;
+  for (const Slot& s : slots_) landmarks_finite = landmarks_finite && s.m_w.allFinite();
+  if (!T_wi_.R.allFinite() || !T_wi_.t.allFinite() || !landmarks_finite) {
+    problem = "non-finite state";
+  } else if (!P.allFinite()) {
+    problem = "non-finite covariance";
+  } else if (P.diagonal().minCoeff() < 0.0) {
+    problem = "negative variance";
+  } else {
+    const Mat6 Pxx = P.topLeftCorner<6, 6>();
+    const double scale = std::max(Pxx.diagonal().maxCoeff(), 1e-300);
+    if (Eigen::SelfAdjointEigenSolver<Mat6>(Pxx, Eigen::EigenvaluesOnly).eigenvalues().minCoeff() < -1e-9 * scale)
+      problem = "pose covariance not positive semi-definite";
+    else if (options_.full_psd_check_every > 0 && frame % options_.full_psd_check_every == 0) {
+      Eigen::LDLT<Eigen::MatrixXd> ldlt(P);
+      if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) problem = "covariance not positive semi-definite";
+    }
+  }
+  if (problem.empty()) return true;
+  divergence_ = "frame " + std::to_string(frame) + ": " + problem;
+  return false;
+}
+
+std::vector<int> VislamEkf::stateIds() const {
+  std::vector<int> ids;
+  for (const Slot& s : slots_) ids.push_back(s.id);
+  return ids;
+}
+
+FeatureRole VislamEkf::role(int id) const {
+  return slot_of_.count(id) || known_.count(id) ? FeatureRole::Mapped : FeatureRole::Unknown;
+}
+
+std::optional<CameraEstimate> VislamEkf::camera() const {
+  CameraEstimate c;
+  c.t = t_;
+  c.T_wc = compose(T_wi_, rig_.T_imu_cam);
+  const Mat6 J = cameraNeesJacobian(T_wi_, rig_.T_imu_cam);
+  const Mat6 Pc = J * P_.topLeftCorner<6, 6>() * J.transpose();
+  c.P_pose = 0.5 * (Pc + Pc.transpose());
+  // The body twist the filter predicts with, in the camera's terms.
+  c.v_w = T_wi_.R * u_.head<3>();
+  c.omega_c = rig_.T_imu_cam.R.transpose() * u_.tail<3>();
+  return c;
+}
+
+std::vector<LandmarkEstimate> VislamEkf::landmarks() const {
+  std::map<int, LandmarkEstimate> out = left_state_;
+  for (const auto& [id, k] : known_) {
+    LandmarkEstimate e = estimateOf(id, k.m_w, k.P, 0);
+    e.known = true;
+    out[id] = e;
+  }
+  for (std::size_t k = 0; k < slots_.size(); ++k) {
+    const int off = offsetOf(static_cast<int>(k));
+    out[slots_[k].id] = estimateOf(slots_[k].id, slots_[k].m_w, P_.block<3, 3>(off, off), slots_[k].first_frame);
+  }
+  std::vector<LandmarkEstimate> v;
+  v.reserve(out.size());
+  for (auto& [id, e] : out) v.push_back(e);
+  return v;
+}
+
+EstimatorFrameReport VislamEkf::frameReport() const {
+  EstimatorFrameReport r;
+  r.measured = report_.matched + report_.rejected.gated + report_.rejected.behind_camera;
+  r.predicted_visible = r.measured;
+  r.matched = report_.matched;
+  r.gated = report_.rejected.gated;
+  r.landmarks = report_.landmarks;
+  r.added = report_.added;
+  r.deleted = report_.dropped;
+  r.nis = report_.nis;
+  r.nis_dof = report_.nis_dof;
+  return r;
+}
+
+EstimatorHealth VislamEkf::health() const {
+  EstimatorHealth h;
+  h.diverged = diverged();
+  h.reason = divergence_;
+  h.innovation = innovation_health_.report();
+  return h;
+}
+
+}  // namespace slam

@@ -1,0 +1,194 @@
+#pragma once
+// The visual-inertial EKF on SE(3) (docs/vislam.md, "The estimator"): the IMU pose T_wi on
+// SE(3), perturbed on the right in the Lie algebra, predicted with the body twist [v_b ; w_b]
+// held over each interval, and world-frame XYZ landmarks updated with rectified stereo pixels.
+// One state layout [xi (6) ; m_1 .. m_N (3 each)] serves four modes: dead reckoning, localisation
+// on a known map, mapping on known poses, and joint SLAM with a bounded map (at most
+// max_landmarks in the state; one not fused for drop_after_frames frames leaves it, its estimate
+// kept for the output map). A frame's accepted measurements are fused in one stacked update
+// whose cross-covariances P H^T and innovation covariance S come from the pose block and one
+// landmark block per measurement, never from a dense H.
+
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "slam/ekf/innovation_health.hpp"
+#include "slam/estimator/estimator.hpp"
+#include "slam/geometry/se3.hpp"
+#include "slam/vislam/stereo_model.hpp"
+
+namespace slam {
+
+enum class VislamMode {
+  DeadReckoning,  ///< prediction only; stereo frames only advance time
+  Localize,       ///< pose only, updated against a known landmark map given up front
+  Map,            ///< landmarks only, on the poses of KnownPose events (or dead-reckoned ones)
+  Slam,           ///< joint pose and landmarks, 6 + 3N
+};
+
+/// "dead_reckoning", "localize", "map", "slam".
+const char* vislamModeName(VislamMode m);
+
+/// Which sensor a KnownPose event's pose is of (Map mode).
+enum class KnownPoseFrame {
+  Camera,  ///< KnownPose::T_wc is the left camera's pose (converted with T_imu_cam)
+  Imu,     ///< KnownPose::T_wc is the IMU's pose T_wi
+};
+
+struct VislamOptions {
+  VislamMode mode = VislamMode::Slam;
+  /// Process noise rate of the twist [rho ; phi] (6x6, PSD): an interval of tau seconds adds
+  /// tau Jr W Jr^T to the pose covariance (Jr = Jr_SE3(tau u)). For white velocity samples of
+  /// covariance Sigma_u held over Delta seconds each, W = Delta Sigma_u [(m/s)^2 s, (rad/s)^2 s].
+  /// Default: 0.05 m/s and 0.005 rad/s sd per axis at 10 Hz.
+  Mat6 W = defaultW();
+  /// Test size of the individual chi-square gate of each stereo measurement (3 dof, see
+  /// docs/vislam.md); <= 0 turns the gate off. Typical 1e-3.
+  double gate_alpha = 1e-3;
+  /// Landmarks farther than this are not used: disparities below fx b / max_depth are rejected
+  /// [m]. Typical 60 for KITTI.
+  double max_depth = 100.0;
+  /// A rectified pair sees a point on one row: |vL - vR| above this is rejected [px]. Typical 2.
+  double max_vertical_px = 2.0;
+  /// Landmarks in the state at most (Map and Slam modes). Typical 200.
+  int max_landmarks = 200;
+  /// A landmark not fused for this many consecutive frames leaves the state [frames], >= 1.
+  int drop_after_frames = 10;
+  /// The grid over the left image that spreads new landmarks (one new landmark per cell and
+  /// frame; cells with the fewest landmarks first). Typical 16 x 8.
+  int grid_cols = 16;
+  int grid_rows = 8;
+  /// Sensor of KnownPose events.
+  KnownPoseFrame known_pose_frame = KnownPoseFrame::Camera;
+  /// After each update carry the pose covariance to the tangent at the corrected pose,
+  /// P <- G P G^T with G = Jr_SE3(dxi) (the ESKF reset). Second order; on by default.
+  bool reset_covariance = true;
+  /// Every k-th frame also test the whole P for positive semi-definiteness by LDLT (O(n^3));
+  /// 0: never (the pose block is tested every frame).
+  int full_psd_check_every = 0;
+  /// A landmark estimate is "converged" when its largest sd is below this fraction of its
+  /// distance to the camera.
+  double converged_ratio = 0.1;
+  /// The windowed NIS test of the filter's innovations (slam/ekf/innovation_health.hpp).
+  InnovationHealthOptions health;
+
+  static Mat6 defaultW();
+};
+
+/// Empty if the options are usable, else what is wrong, naming the field.
+std::string validateVislamOptions(const VislamOptions& o);
+
+/// What a frame did, and the rejections counted per reason (per frame and since the start).
+struct VislamRejections {
+  int non_positive_disparity = 0;  ///< uL - uR <= 0
+  int too_far = 0;                 ///< 0 < disparity < fx b / max_depth
+  int vertical_mismatch = 0;       ///< |vL - vR| > max_vertical_px
+  int behind_camera = 0;           ///< a known landmark predicted at depth <= 0
+  int gated = 0;                   ///< failed the chi-square gate
+  int total() const { return non_positive_disparity + too_far + vertical_mismatch + behind_camera + gated; }
+  void add(const VislamRejections& o);
+};
+
+struct VislamFrameReport {
+  int frame = -1;
+  int measured = 0;   ///< features in the frame
+  int matched = 0;    ///< of landmarks in the state (or the known map), measured and fused
+  int added = 0;      ///< new landmarks
+  int dropped = 0;    ///< landmarks that left the state
+  int landmarks = 0;  ///< landmarks in the state after the frame
+  double nis = 0.0;   ///< joint NIS of the fused measurements
+  int nis_dof = 0;    ///< its dof (3 per fused measurement)
+  VislamRejections rejected;  ///< this frame's
+};
+
+class VislamEkf : public Estimator {
+ public:
+  /// The IMU pose at t0 and its covariance in the filter's perturbation (right Lie, [rho ; phi]).
+  struct InitialPose {
+    double t0 = 0.0;
+    SE3 T_wi;
+    Mat6 P = Mat6::Zero();
+  };
+
+  /// Throws std::invalid_argument on an invalid rig or options (their messages).
+  VislamEkf(const StereoRig& rig, const VislamOptions& options, const InitialPose& init);
+
+  /// Localize mode: a landmark of the known map, with the covariance of its position (added to
+  /// each measurement's noise; 0 for an exact map). Ignored in the other modes.
+  void addKnownLandmark(int id, const Vec3& m_w, const Mat3& P = Mat3::Zero());
+
+  std::string name() const override;
+  void advance(double t) override;
+  bool process(const SensorEvent& event) override;
+  FeatureRole role(int id) const override;
+  std::optional<CameraEstimate> camera() const override;
+  /// Landmarks in the state and those that left it (their estimate when they left), by id;
+  /// the known map in Localize mode.
+  std::vector<LandmarkEstimate> landmarks() const override;
+  EstimatorFrameReport frameReport() const override;
+  EstimatorHealth health() const override;
+
+  /// The IMU pose and its covariance in the filter's perturbation.
+  const SE3& imuPose() const { return T_wi_; }
+  Mat6 imuCovariance() const { return P_.topLeftCorner<6, 6>(); }
+  /// The whole covariance [xi ; m_1 .. m_N] (dim() x dim()), landmarks in stateIds() order.
+  Eigen::MatrixXd covariance() const { return P_.topLeftCorner(n_, n_); }
+  /// Ids of the landmarks in the state, in state order.
+  std::vector<int> stateIds() const;
+  const VislamFrameReport& report() const { return report_; }
+  /// Rejections since the start.
+  const VislamRejections& rejectedTotal() const { return rejected_total_; }
+  /// Tangent dimension of the state (6 + 3 x landmarks in the state).
+  int dim() const { return n_; }
+  bool diverged() const { return !divergence_.empty(); }
+  const std::string& divergence() const { return divergence_; }
+
+ private:
+  struct Slot {
+    int id = -1;
+    Vec3 m_w = Vec3::Zero();
+    int first_frame = 0;
+    int last_fused = 0;
+  };
+  struct Observation;  // a frame's measurement of a landmark in the state, before the update
+  void predictTo(double t);
+  void processFrame(const StereoFrame& frame);
+  void setKnownPose(const KnownPose& kp);
+  void fuse(std::vector<Observation>& obs);
+  void dropStale(int frame);
+  void removeSlot(int k);
+  void addLandmarks(const StereoFrame& frame, const std::vector<int>& candidates,
+                    const std::vector<Eigen::Vector2d>& occupied);
+  void addLandmark(const StereoFeature& f, int frame);
+  LandmarkEstimate estimateOf(int id, const Vec3& m_w, const Mat3& P, int first_frame) const;
+  bool checkHealthy(int frame);
+  int offsetOf(int k) const { return 6 + 3 * k; }
+
+  StereoRig rig_;
+  VislamOptions options_;
+  double min_disparity_ = 0.0;
+  double gate_ = 0.0;  // chi-square(3) threshold, 0: off
+  double t_ = 0.0;
+  Vec6 u_ = Vec6::Zero();  // held body twist
+  SE3 T_wi_;
+  Eigen::MatrixXd P_;      // storage; the state uses the top-left n_ x n_ corner
+  int n_ = 6;
+  std::vector<Slot> slots_;            // landmarks in the state, in state order
+  std::map<int, int> slot_of_;         // id -> index in slots_
+  std::map<int, LandmarkEstimate> left_state_;  // landmarks that left the state, by id
+  struct Known {
+    Vec3 m_w;
+    Mat3 P;
+  };
+  std::map<int, Known> known_;
+  VislamFrameReport report_;
+  VislamRejections rejected_total_;
+  InnovationHealthMonitor innovation_health_;
+  std::string divergence_;
+  int frames_ = 0;
+};
+
+}  // namespace slam
