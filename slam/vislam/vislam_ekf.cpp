@@ -223,7 +223,10 @@ void VislamEkf::processFrame(const StereoFrame& frame) {
     }
     Mat46 J_z_T;
     Mat43 J_z_m;
-    const Vec4 h = stereoProject(rig_, T_wi_, m_w, &J_z_T, &J_z_m);
+    const bool fej = options_.first_estimate_jacobians && o.slot >= 0 &&
+                     cameraPoint(rig_, T_wi_, slots_[o.slot].m_first).z() > 1e-9;
+    const Vec4 h = stereoProject(rig_, T_wi_, m_w, fej ? nullptr : &J_z_T, fej ? nullptr : &J_z_m);
+    if (fej) stereoProject(rig_, T_wi_, slots_[o.slot].m_first, &J_z_T, &J_z_m);
     o.nu = A * (f.z - h);
     o.H_T = pose_estimated ? Mat36(A * J_z_T) : Mat36::Zero();
     o.H_m = A * J_z_m;
@@ -416,6 +419,7 @@ void VislamEkf::addLandmark(const StereoFeature& f, int frame) {
   Slot s;
   s.id = f.id;
   s.m_w = m_w;
+  s.m_first = m_w;
   s.first_frame = frame;
   s.last_fused = frame;
   slot_of_[f.id] = static_cast<int>(slots_.size());

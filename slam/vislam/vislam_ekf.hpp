@@ -66,6 +66,11 @@ struct VislamOptions {
   /// After each update carry the pose covariance to the tangent at the corrected pose,
   /// P <- G P G^T with G = Jr_SE3(dxi) (the ESKF reset). Second order; on by default.
   bool reset_covariance = true;
+  /// Evaluate each landmark's measurement Jacobians at its first estimate (the triangulated
+  /// point) instead of the current one: the first-estimates Jacobian EKF of Huang, Mourikis and
+  /// Roumeliotis (2008), which keeps the unobservable global pose of SLAM unobservable in the
+  /// linearised filter (docs/vislam.md measures both). The innovation uses the current estimate.
+  bool first_estimate_jacobians = true;
   /// Every k-th frame also test the whole P for positive semi-definiteness by LDLT (O(n^3));
   /// 0: never (the pose block is tested every frame).
   int full_psd_check_every = 0;
@@ -150,6 +155,7 @@ class VislamEkf : public Estimator {
   struct Slot {
     int id = -1;
     Vec3 m_w = Vec3::Zero();
+    Vec3 m_first = Vec3::Zero();  // first estimate, where its Jacobians are evaluated (FEJ)
     int first_frame = 0;
     int last_fused = 0;
   };

@@ -1,0 +1,92 @@
+// Consistency of the visual-inertial EKF on simulated data (tests/slam/vislam_sim.hpp): the pose
+// ANEES over seeded runs inside the two-sided 95% chi-square band, Localize and Slam, and dead
+// reckoning's error growing beside SLAM's bounded one.
+#include <catch2/catch.hpp>
+#include <algorithm>
+#include <cstdio>
+
+#include "slam/util/chi_square.hpp"
+#include "tests/slam/vislam_sim.hpp"
+
+using namespace slam;
+
+namespace {
+
+struct Anees {
+  std::vector<double> per_frame;
+  double fraction_in_band = 0, mean = 0, lo = 0, hi = 0;
+  std::vector<double> rms_position;  // over runs, per frame
+};
+
+Anees anees(const slam_test::VislamSim& s, VislamMode mode, int runs, std::uint64_t first_seed) {
+  VislamOptions o;
+  o.mode = mode;
+  o.drop_after_frames = 1000;  // the loop's landmarks stay, so returning closes it
+  Anees a;
+  a.per_frame.assign(static_cast<std::size_t>(s.frames), 0.0);
+  a.rms_position.assign(static_cast<std::size_t>(s.frames), 0.0);
+  for (int r = 0; r < runs; ++r) {
+    const auto run = slam_test::simulateVislam(s, first_seed + static_cast<std::uint64_t>(r));
+    const auto score = slam_test::runVislam(s, run, o);
+    REQUIRE_FALSE(score.diverged);
+    for (int k = 0; k < s.frames; ++k) {
+      a.per_frame[k] += score.nees[k] / runs;
+      a.rms_position[k] += score.position_error[k] * score.position_error[k] / runs;
+    }
+  }
+  for (double& e : a.rms_position) e = std::sqrt(e);
+  a.lo = chiSquareQuantile(0.025, 6 * runs) / runs;
+  a.hi = chiSquareQuantile(0.975, 6 * runs) / runs;
+  int in = 0;
+  for (double v : a.per_frame) {
+    in += v >= a.lo && v <= a.hi;
+    a.mean += v / s.frames;
+  }
+  a.fraction_in_band = static_cast<double>(in) / s.frames;
+  return a;
+}
+
+}  // namespace
+
+// Test size: 4 runs of 300 frames (30 s, 1.5 loops, 120 landmarks) per mode at each of the base
+// seeds 1000 and 2000 (runs seed, seed + 1, ...). The per-frame ANEES over 4 runs falls in its
+// two-sided 95% band for 95% of the frames of a consistent filter; the frames are correlated,
+// so the fraction scatters: at least 80% is asserted (measured: docs/vislam.md). The mean over
+// the frames of the ANEES is inside that band too (it varies less than one frame's ANEES).
+TEST_CASE("vislam consistency: pose ANEES of Localize and Slam in the 95% band, dead reckoning drifts", "[vislam][statistical]") {
+  slam_test::VislamSim s;
+  const int runs = 4;
+  for (std::uint64_t seed : {1000u, 2000u}) {
+    const Anees loc = anees(s, VislamMode::Localize, runs, seed);
+    const Anees slam = anees(s, VislamMode::Slam, runs, seed);
+    const Anees dr = anees(s, VislamMode::DeadReckoning, runs, seed);
+    std::printf("seed %llu, %d runs: band [%.3f, %.3f]; localize in band %.3f ANEES %.3f; slam %.3f ANEES %.3f; dr %.3f ANEES %.3f; "
+                "rms position error at frames 30/150/300: dr %.3f %.3f %.3f slam %.3f %.3f %.3f\n",
+                static_cast<unsigned long long>(seed), runs, loc.lo, loc.hi, loc.fraction_in_band, loc.mean,
+                slam.fraction_in_band, slam.mean, dr.fraction_in_band, dr.mean, dr.rms_position[29], dr.rms_position[149],
+                dr.rms_position[299], slam.rms_position[74], slam.rms_position[149], slam.rms_position[299]);
+    for (const Anees* a : {&loc, &slam}) {
+      CHECK(a->fraction_in_band >= 0.8);
+      CHECK(a->mean >= a->lo);
+      CHECK(a->mean <= a->hi);
+    }
+    // Dead reckoning's error grows; SLAM's, which closes the loop on its landmarks, does not.
+    CHECK(dr.rms_position[299] > 1.5 * dr.rms_position[29]);
+    CHECK(dr.rms_position[299] > 3.0 * slam.rms_position[299]);
+    const double slam_first_half = *std::max_element(slam.rms_position.begin(), slam.rms_position.begin() + 150);
+    CHECK(slam.rms_position[299] <= slam_first_half);
+  }
+}
+
+TEST_CASE("vislam consistency over 50 runs: >= 90% of frames in the two-sided 95% ANEES band", "[vislam][statistical][slow]") {
+  slam_test::VislamSim s;
+  const int runs = 50;
+  for (VislamMode mode : {VislamMode::Localize, VislamMode::Slam}) {
+    for (std::uint64_t seed : {1u, 100001u}) {
+      const Anees a = anees(s, mode, runs, seed);
+      std::printf("%s, %d runs from seed %llu: %.3f of %d frames in [%.3f, %.3f], ANEES %.3f\n", vislamModeName(mode), runs,
+                  static_cast<unsigned long long>(seed), a.fraction_in_band, s.frames, a.lo, a.hi, a.mean);
+      CHECK(a.fraction_in_band >= 0.9);
+    }
+  }
+}
