@@ -1,0 +1,77 @@
+// Visual-inertial EKF (Slam mode) time per frame against the number of landmarks in the state
+// (100 .. 800, every one observed each frame, the bounded map's steady state), with the dense
+// product of the covariance update's size (n x 3N times 3N x n, n = 6 + 3N) measured in the
+// same run as the baseline.
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Dense>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "slam/vislam/vislam_ekf.hpp"
+
+namespace {
+
+slam::StereoRig rig() {
+  slam::StereoRig r;
+  r.fx = r.fy = 500;
+  r.cx = 320;
+  r.cy = 240;
+  r.b = 0.5;
+  r.width = 640;
+  r.height = 480;
+  return r;  // camera = IMU frame
+}
+
+// N points on a grid 6 m ahead, all in view.
+slam::StereoFrame frameOf(const slam::StereoRig& r, int n, int index) {
+  slam::StereoFrame f;
+  f.index = index;
+  f.t = 0.1 * (index + 1);
+  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
+  const slam::SE3 T{slam::Mat3::Identity(), slam::Vec3(0, 0, 0.0)};
+  for (int i = 0; i < n; ++i) {
+    const slam::Vec3 m(-3.0 + 6.0 * (i % side + 0.5) / side, -2.0 + 4.0 * (i / side + 0.5) / side, 6.0 + 0.01 * (i % 7));
+    f.features.push_back({i, slam::stereoProject(r, T, m), 1.0});
+  }
+  return f;
+}
+
+void BM_VislamFrame(benchmark::State& state) {
+  const int n_landmarks = static_cast<int>(state.range(0));
+  slam::VislamOptions o;
+  o.max_landmarks = n_landmarks;
+  o.grid_cols = 40;
+  o.grid_rows = 30;
+  slam::VislamEkf::InitialPose init;
+  slam::VislamEkf ekf(rig(), o, init);
+  int k = 0;
+  for (; k < 20 && static_cast<int>(ekf.stateIds().size()) < n_landmarks; ++k) ekf.process({0.1 * (k + 1), 0, frameOf(rig(), n_landmarks, k)});
+  const int n = ekf.dim();
+  const int M = 3 * static_cast<int>(ekf.stateIds().size());
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Constant(n, M, 0.5), B = Eigen::MatrixXd::Constant(M, n, 0.25);
+  Eigen::MatrixXd C(n, n);
+  const auto t0 = std::chrono::steady_clock::now();
+  int reps = 0;
+  do {
+    C.noalias() = A * B;
+    benchmark::DoNotOptimize(C.data());
+    ++reps;
+  } while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(300));
+  const double product_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+  for (auto _ : state) {
+    ekf.process({0.1 * (k + 1), 0, frameOf(rig(), n_landmarks, k)});
+    ++k;
+    benchmark::DoNotOptimize(ekf.report().matched);
+  }
+  state.counters["landmarks"] = static_cast<double>(ekf.stateIds().size());
+  state.counters["matched"] = ekf.report().matched;
+  state.counters["state_dim"] = n;
+  state.counters["dense_product_ms"] = product_s * 1e3;
+}
+
+}  // namespace
+
+BENCHMARK(BM_VislamFrame)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
