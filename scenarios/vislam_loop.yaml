@@ -1,7 +1,7 @@
 # vislam_loop: a car-sized vehicle driving laps of a ring road around a city block, between
 # building facades, at KITTI-like speed (8 m/s), frame rate (10 Hz) and camera (KITTI's
 # intrinsics, a 0.54 m stereo baseline, 1.65 m above the road), with an IMU giving body
-# velocities like the KITTI course data. For: the visual-inertial EKF on SE(3) (issue 20,
+# velocities as the KITTI course data does (there at 10 Hz). For: the visual-inertial EKF on SE(3) (issue 20,
 # docs/vislam.md): its consistency over Monte Carlo runs and dead reckoning beside it.
 name: vislam_loop
 duration: 40.0
@@ -126,11 +126,24 @@ sensor:
   pixel_sigma_px: 1.0
   stereo: {baseline: 0.54, min_disparity_px: 1.0}
 sensors:
-  # KITTI's OXTS unit sits behind and below the left camera, x forward, y left, z up.
+  # KITTI's OXTS unit sits behind and below the left camera, x forward, y left, z up. The
+  # filter holds each velocity sample until the next (zero-order hold): at 10 Hz the hold error
+  # in the corners (yaw rate rising to 1 rad/s) is far above the noise and dead reckoning's pose
+  # NEES is 132; at 200 Hz it is 5.1 (one run, seed 1), so the synthetic study uses 200 Hz.
   - imu:
       output: velocity
-      rate_hz: 10
+      rate_hz: 200
       velocity_noise_density: 0.015
       gyro_noise_density: 1.0e-3
       gyro_random_walk: 0
       mount: {translation: [0.0, 0.9, -0.8], rotation_deg: [69.2820323, -69.2820323, 69.2820323]}
+estimator:
+  type: vislam
+  vislam:
+    mode: slam
+    max_landmarks: 200
+    drop_after_frames: 10
+    grid: [16, 8]
+    max_depth: 40
+  # The prior of the IMU pose at t = 0 (the filter's gauge).
+  initial: {sigma_position_mm: 1, sigma_orientation_deg: 0.05}

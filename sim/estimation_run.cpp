@@ -107,6 +107,8 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
   }
   if (!r.camera_estimated)
     j["gauge"] = "known camera: trackers in the true world frame, absolute NEES meaningful";
+  else if (!r.gauge.empty())
+    j["gauge"] = r.gauge;
   else
     j["gauge"] = r.gauge_fixed ? "known target: frame and scale fixed, absolute NEES meaningful"
                                : "no known target: absolute NEES depends on the gauge; use the Sim(3)-aligned errors";

@@ -52,6 +52,7 @@ struct RunResult {
   std::vector<SensorUse> sensors;        ///< per sensor and kind, in order of first event
   bool camera_estimated = true;  ///< false for estimator type `bot` (the camera is known)
   bool gauge_fixed = false;      ///< a known target fixes frame and scale
+  std::string gauge;             ///< the estimator's own gauge statement (EstimatorSetup::gauge), if any
   bool diverged = false;
   int diverged_frame = -1;
   std::string divergence;        ///< the filter's reason

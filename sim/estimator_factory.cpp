@@ -6,6 +6,7 @@
 #include "slam/bot/known_camera_trackers.hpp"
 #include "slam/deadreckoning/dead_reckoning.hpp"
 #include "slam/monoslambot/monoslambot_estimator.hpp"
+#include "slam/vislam/vislam_ekf.hpp"
 #include "slam/util/rng.hpp"
 
 namespace sim {
@@ -109,6 +110,65 @@ EstimatorSetup makeEstimator(const Scenario& scenario, const TruthSource& truth,
       setup.estimator = std::move(dr);
       setup.estimates_camera = true;
       setup.truth_hooks = {"initial_state"};
+      return setup;
+    }
+    case Type::Vislam: {
+      // The stereo pair and the first IMU with velocity output (docs/vislam.md).
+      if (image || !scenario.sensor.stereo)
+        throw std::invalid_argument(
+            "estimator type 'vislam' needs the stereo pair of the projection sensor (sensor.stereo: {baseline: ...})");
+      const ImuConfig* imu = nullptr;
+      for (const ImuConfig& c : scenario.imus)
+        if (c.output == ImuConfig::Output::Velocity) {
+          imu = &c;
+          break;
+        }
+      if (!imu)
+        throw std::invalid_argument(
+            "estimator type 'vislam' needs an IMU with 'output: velocity' in sensors: (it predicts with body velocities)");
+      slam::StereoRig rig;
+      const slam::Pinhole& K = scenario.camera.intrinsics;
+      rig.fx = K.fx, rig.fy = K.fy, rig.cx = K.cx, rig.cy = K.cy, rig.width = K.width, rig.height = K.height;
+      rig.b = scenario.sensor.stereo->baseline;
+      slam::SE3 T_ci;  // IMU to camera: p_c = R_ci p_i + t_ci
+      T_ci.R = imu->R_ci;
+      T_ci.t = imu->t_ci;
+      rig.T_imu_cam = slam::inverse(T_ci);
+      slam::VislamOptions o = est.vislam;
+      if (!est.vislam_W_given) {
+        slam::Vec6 d;
+        d << slam::Vec3::Constant(imu->velocity_noise_density * imu->velocity_noise_density),
+            slam::Vec3::Constant(imu->gyro_noise_density * imu->gyro_noise_density);
+        o.W = d.asDiagonal();
+      }
+      o.health = est.monoslam.health;
+      // The prior of the IMU pose, drawn around the truth in the filter's perturbation
+      // (T = T_hat exp(xi^)), so that the truth is a sample of it.
+      slam::Rng init_rng(scenario.seed, run, "filter_init");
+      slam::VislamEkf::InitialPose ip;
+      ip.t0 = truth.camera().t;
+      slam::Vec6 sd;
+      sd << slam::Vec3::Constant(est.init_sigma_position), slam::Vec3::Constant(est.init_sigma_orientation);
+      slam::Vec6 delta;
+      for (int i = 0; i < 6; ++i) delta(i) = sd(i) * init_rng.normal();
+      const slam::SE3 T_wi = slam::compose(truth.camera().T_wc, T_ci);
+      ip.T_wi = slam::compose(T_wi, slam::se3Exp(-delta));
+      ip.P = sd.cwiseAbs2().asDiagonal();
+      auto filter = std::make_unique<slam::VislamEkf>(rig, o, ip);
+      setup.truth_hooks = {"initial_state"};
+      if (o.mode == slam::VislamMode::Localize) {
+        // The known map: every static point, exact.
+        for (int i = 0; i < truth.ids().statics; ++i) filter->addKnownLandmark(i, truth.staticPoint(i));
+        setup.truth_hooks.push_back("known_map");
+      }
+      if (o.mode == slam::VislamMode::Map) {
+        setup.known_pose = true;
+        setup.truth_hooks.push_back("known_camera");
+      }
+      setup.estimates_camera = o.mode != slam::VislamMode::Map;
+      setup.gauge = "initial pose prior drawn around the truth, metric stereo: frame and scale fixed, absolute NEES "
+                    "meaningful";
+      setup.estimator = std::move(filter);
       return setup;
     }
     case Type::MonoSlam:

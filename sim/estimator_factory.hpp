@@ -31,6 +31,9 @@ struct EstimatorSetup {
   bool known_pose = false;
   bool estimates_camera = false;          ///< the estimator estimates the camera
   std::vector<std::string> truth_hooks;   ///< the named uses of the truth, in the order above
+  /// What fixes the estimate's frame and scale when not a known target (summary.json
+  /// "gauge"; empty: the known-target rule).
+  std::string gauge;
 };
 
 /// The estimator section with every setting its type implies filled in; the only place the

@@ -40,7 +40,8 @@ RunResult runFromSource(const Scenario& scenario, RunSource& source, const RunOp
   r.estimator = est.name();
   r.truth_hooks = setup.truth_hooks;
   r.camera_estimated = setup.estimates_camera;
-  r.gauge_fixed = setup.estimates_camera && source.ids().targets > 0;
+  r.gauge_fixed = setup.estimates_camera && (source.ids().targets > 0 || !setup.gauge.empty());
+  r.gauge = setup.gauge;
   r.classified = est.classifies();
   ImageSensor* image = source.imageSensor();
   r.image = image != nullptr;

@@ -17,6 +17,7 @@ const char* estimatorTypeName(EstimatorConfig::Type t) {
     case EstimatorConfig::Type::MonoSlamBot: return "monoslambot";
     case EstimatorConfig::Type::Oracle: return "oracle";
     case EstimatorConfig::Type::DeadReckoning: return "dead_reckoning";
+    case EstimatorConfig::Type::Vislam: return "vislam";
     case EstimatorConfig::Type::MonoSlam: break;
   }
   return "monoslam";

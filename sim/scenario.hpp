@@ -16,6 +16,7 @@
 #include "slam/geometry/pinhole.hpp"
 #include "slam/monoslam/monoslam.hpp"
 #include "slam/monoslambot/monoslambot.hpp"
+#include "slam/vislam/vislam_ekf.hpp"
 
 namespace sim {
 
@@ -255,8 +256,9 @@ struct EstimatorConfig {
   /// the truth labels in place of the classifier; `bot`: trackers only, on the known camera
   /// (no SLAM, no camera estimate); `dead_reckoning`: the constant-velocity camera alone, the
   /// known target fused during `dead_reckoning_target_frames`, then prediction only (the
-  /// baseline of every SLAM figure).
-  enum class Type { MonoSlam, Bot, MonoSlamBot, Oracle, DeadReckoning };
+  /// baseline of every SLAM figure); `vislam`: the visual-inertial EKF on SE(3) on the stereo
+  /// pair and a velocity-output IMU (docs/vislam.md), in the mode of `vislam.mode`.
+  enum class Type { MonoSlam, Bot, MonoSlamBot, Oracle, DeadReckoning, Vislam };
   Type type = Type::MonoSlam;
   slam::MonoSlamOptions monoslam;
   TrackerConfig trackers;
@@ -273,6 +275,11 @@ struct EstimatorConfig {
   /// `dead_reckoning`: frames at the start whose known-target measurements are fused (YAML
   /// estimator.dead_reckoning.target_frames; typical 30).
   int dead_reckoning_target_frames = 30;
+  /// `vislam`: the filter's settings (YAML estimator.vislam). Its W is the process-noise rate
+  /// of the body twist; unset (`vislam_W_given` false): matched to the velocity IMU's noise
+  /// densities, W = diag(velocity_noise_density^2 I, gyro_noise_density^2 I).
+  slam::VislamOptions vislam;
+  bool vislam_W_given = false;
   /// Prior of the initial camera state, centred on a draw around the true state (stream
   /// "filter_init"), so that the filter starts consistent.
   double init_sigma_position = 1e-3;          ///< [m] (YAML: sigma_position_mm)

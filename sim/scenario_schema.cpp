@@ -534,7 +534,41 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
   using T = EstimatorConfig::Type;
   r.choice<T>("type", e.type,
               {{"monoslam", T::MonoSlam}, {"monoslambot", T::MonoSlamBot}, {"oracle", T::Oracle}, {"bot", T::Bot},
-               {"dead_reckoning", T::DeadReckoning}});
+               {"dead_reckoning", T::DeadReckoning}, {"vislam", T::Vislam}});
+  if (auto v = r.section("vislam")) {
+    slam::VislamOptions& o = e.vislam;
+    using M = slam::VislamMode;
+    v->choice<M>("mode", o.mode,
+                 {{"slam", M::Slam}, {"localize", M::Localize}, {"map", M::Map}, {"dead_reckoning", M::DeadReckoning}});
+    v->integer("max_landmarks", o.max_landmarks, 1, Need::Optional, kMaxLandmarks);
+    v->integer("drop_after_frames", o.drop_after_frames, 1);
+    Eigen::Vector2d grid;
+    if (v->vec2("grid", grid)) {
+      if (!(grid[0] >= 1 && grid[1] >= 1 && grid[0] <= kMaxSmallCount && grid[1] <= kMaxSmallCount) ||
+          grid[0] != std::floor(grid[0]) || grid[1] != std::floor(grid[1]))
+        v->diag().error(v->get("grid").Mark(), v->at("grid"),
+                        "expected [columns, rows], whole numbers in [1, " + std::to_string(kMaxSmallCount) + "]");
+      else
+        o.grid_cols = static_cast<int>(grid[0]), o.grid_rows = static_cast<int>(grid[1]);
+    }
+    v->number("gate_alpha", o.gate_alpha, Range{0, 1, true, false});
+    v->number("max_depth", o.max_depth, above(0));
+    v->number("max_vertical_px", o.max_vertical_px, above(0));
+    v->boolean("first_estimate_jacobians", o.first_estimate_jacobians);
+    if (auto w = v->section("process_noise")) {
+      double lin = 0.0, ang = 0.0;
+      const bool l = w->number("linear_velocity_density", lin, atLeast(0), Need::Required);
+      const bool a = w->number("angular_velocity_density", ang, atLeast(0), Need::Required);
+      if (l && a) {
+        slam::Vec6 d;
+        d << slam::Vec3::Constant(lin * lin), slam::Vec3::Constant(ang * ang);
+        o.W = d.asDiagonal();
+        e.vislam_W_given = true;
+      }
+      w->finish();
+    }
+    v->finish();
+  }
   if (auto dr = r.section("dead_reckoning")) {
     dr->integer("target_frames", e.dead_reckoning_target_frames, 0);
     dr->finish();
