@@ -41,6 +41,8 @@ find_package(Boost 1.74 REQUIRED)  # Boost.Math (header-only): chi-square quanti
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_path(GL_HEADER_DIR GL/gl.h REQUIRED)
+# libzip: the .npz archives of real datasets (sim/io/npz).
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 # OpenCV: the image front end slam/frontend (imgproc, video), PNG files of `slambot render`
 # (imgcodecs, in viz/), overlays and Motion-JPEG videos of viz/ (imgproc, videoio) and reference
 # implementations in the tests. Debian's CMake config for OpenCV comes with the whole libopencv-dev; the per-module
@@ -93,7 +95,7 @@ target_include_directories(render PRIVATE ${GL_HEADER_DIR})
 file(GLOB_RECURSE SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/sim/*.cpp)
 add_library(sim STATIC ${SIM_SOURCES})
 # viz (privately) for the PNG files and the overlay video of `slambot render` (sim/render_output).
-target_link_libraries(sim PUBLIC render slam_frontend nlohmann_json::nlohmann_json Boost::headers PRIVATE viz box2d::box2d yaml-cpp)
+target_link_libraries(sim PUBLIC render slam_frontend nlohmann_json::nlohmann_json Boost::headers PRIVATE viz box2d::box2d yaml-cpp PkgConfig::LIBZIP)
 target_include_directories(sim PRIVATE ${CMAKE_BINARY_DIR}/generated)
 add_dependencies(sim slambot_version)
 

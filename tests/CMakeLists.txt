@@ -7,7 +7,7 @@ include(Catch)
 file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(slambot_tests ${TEST_SOURCES})
 target_link_libraries(slambot_tests PRIVATE sim slam_frontend viz box2d::box2d yaml-cpp Catch2::Catch2
-  nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+  nlohmann_json::nlohmann_json ${OpenCV_LIBS} PkgConfig::LIBZIP)
 target_include_directories(slambot_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(slambot_tests PRIVATE
   SLAMBOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
