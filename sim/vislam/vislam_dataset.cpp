@@ -172,10 +172,10 @@ VislamDataset load(const NpzArchive& npz) {
 
 }  // namespace
 
-VislamDataset loadVislamNpz(const std::string& path) { return load(NpzArchive::open(path)); }
+VislamDataset loadVislamNpz(const std::string& path, NpzLimits limits) { return load(NpzArchive::open(path, limits)); }
 
-VislamDataset loadVislamNpzBytes(std::string bytes, const std::string& name) {
-  return load(NpzArchive::fromBytes(std::move(bytes), name));
+VislamDataset loadVislamNpzBytes(std::string bytes, const std::string& name, NpzLimits limits) {
+  return load(NpzArchive::fromBytes(std::move(bytes), name, limits));
 }
 
 }  // namespace sim

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/io/npz.hpp"
 #include "slam/estimator/sensor_event.hpp"
 #include "slam/geometry/se3.hpp"
 
@@ -55,9 +56,9 @@ struct VislamDataset {
 /// orthonormal to 1e-6), strictly increasing times, finite values. A feature column is
 /// unobserved in a frame when all four of its entries are -1; some but not all -1 is an error.
 /// Memory: the features are read once as doubles (M*T*32 bytes) and then freed.
-VislamDataset loadVislamNpz(const std::string& path);
+VislamDataset loadVislamNpz(const std::string& path, NpzLimits limits = {});
 
 /// The same from an archive in memory (`name` stands for the file in messages).
-VislamDataset loadVislamNpzBytes(std::string bytes, const std::string& name);
+VislamDataset loadVislamNpzBytes(std::string bytes, const std::string& name, NpzLimits limits = {});
 
 }  // namespace sim

@@ -266,3 +266,37 @@ TEST_CASE("npz: the array-size limit is applied before reading", "[unit][npz]") 
   CHECK(NpzArchive::open((dir / "big.npz").string(), limits).read("m").size() == 1000);
   fs::remove_all(dir);
 }
+
+TEST_CASE("npz: archives written by numpy (np.savez, np.savez_compressed, v2/v3 headers)", "[unit][npz]") {
+  // The seed corpus of the fuzz target, made with numpy (tests/fuzz/npz/).
+  const fs::path corpus = fs::path(SLAMBOT_SOURCE_DIR) / "tests/fuzz/npz";
+  const NpzArchive stored = NpzArchive::open((corpus / "savez_stored_mixed.npz").string());
+  CHECK(stored.keys() == std::vector<std::string>{"a", "b", "c", "d", "e", "empty"});
+  const sim::NpyArray a = stored.read("a");  // np.asfortranarray(np.arange(12.0).reshape(3, 4))
+  CHECK(a.was_fortran_order);
+  for (std::size_t i = 0; i < 12; ++i) CHECK(a.data[i] == static_cast<double>(i));
+  CHECK(stored.read("b").data == std::vector<double>{0.6});
+  CHECK(stored.read("c").data == std::vector<double>{0, 1, 2, 3, 4, 5});
+  CHECK(stored.read("d").data == std::vector<double>{0, 1, 2, 3, 4});
+  const sim::NpyArray e = stored.read("e");  // np.linspace(0, 1, 6, dtype=f4).reshape(3, 2, order="F")
+  CHECK(e.descr == "<f4");
+  CHECK(e.at({0, 1}) == static_cast<double>(0.6f));
+  CHECK(e.at({2, 0}) == static_cast<double>(0.4f));
+  CHECK(stored.read("empty").shape == std::vector<std::size_t>{0, 3});
+
+  const sim::NpyArray m = NpzArchive::open((corpus / "savez_compressed_fortran.npz").string()).read("m");
+  CHECK(m.shape == std::vector<std::size_t>{2, 3, 4});
+  for (std::size_t i = 0; i < 24; ++i) CHECK(m.data[i] == static_cast<double>(i));
+
+  const NpzArchive versions = NpzArchive::open((corpus / "versions_2_3.npz").string());
+  CHECK(versions.header("v1.npy").major == 1);
+  CHECK(versions.header("v2.npy").major == 2);
+  CHECK(versions.header("v3.npy").major == 3);
+  CHECK(versions.read("v3").data == versions.read("v1").data);
+
+  const NpzArchive refusals = NpzArchive::open((corpus / "refusals.npz").string());
+  for (const char* key : {"be", "i2", "c16", "short"}) {
+    INFO(key);
+    CHECK_THROWS_AS(refusals.read(key), NpzError);
+  }
+}

@@ -338,3 +338,19 @@ TEST_CASE("vislam: 0027.npz (KITTI raw) as numpy reads it, and the README's figu
   CHECK(std::abs(d.fx - 707.09) < 5e-3);
   CHECK(std::abs(d.baseline - 0.537) < 5e-4);
 }
+
+TEST_CASE("vislam: the 3-frame cuts of the real files in the fuzz corpus load", "[unit][vislam]") {
+  // Made with numpy from the real archives (frames 0-2, the first 10 features seen in frame 0),
+  // keeping their key names, dtypes and orders.
+  const fs::path corpus = fs::path(SLAMBOT_SOURCE_DIR) / "tests/fuzz/npz";
+  const sim::VislamDataset a = sim::loadVislamNpz((corpus / "kitti0027_cut_cam_T_imu.npz").string());
+  CHECK(a.keys == sim::VislamKeys::CamTImu);
+  CHECK(a.size() == 3);
+  CHECK(a.num_features == 10);
+  CHECK(a.frames[0].size() == 10);
+  CHECK(a.frames[0][0].z[0] == Approx(184.88903809).margin(1e-8));
+  const sim::VislamDataset b = sim::loadVislamNpz((corpus / "kitti360_03_cut_imu_T_cam.npz").string());
+  CHECK(b.keys == sim::VislamKeys::ImuTCam);
+  CHECK(b.frames[0].size() == 10);
+  CHECK(std::abs(b.baseline - 0.6) < 1e-12);
+}

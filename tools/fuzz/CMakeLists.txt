@@ -4,7 +4,7 @@
 #     instrumented for coverage and built with ASan+UBSan (the top-level CMakeLists).
 #   otherwise: fuzz_<name>_corpus, the target with corpus_main.cpp, and a ctest entry that
 #     replays the committed corpus, so that every input ever found or written stays a test.
-set(SLAMBOT_FUZZ_TARGETS scenario replay)
+set(SLAMBOT_FUZZ_TARGETS scenario replay npz)
 foreach(name ${SLAMBOT_FUZZ_TARGETS})
   if(SLAMBOT_FUZZ)
     set(exe fuzz_${name})
