@@ -2,6 +2,7 @@
 
 #include <zip.h>
 
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <sstream>
