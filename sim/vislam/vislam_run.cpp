@@ -1,0 +1,251 @@
+#include "sim/vislam/vislam_run.hpp"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "sim/eval/trajectory.hpp"
+#include "sim/output_dir.hpp"
+#include "sim/simulate_output.hpp"
+
+namespace sim {
+
+namespace {
+
+slam::StereoRig rigOf(const VislamDataset& d) {
+  slam::StereoRig rig;
+  rig.fx = d.fx, rig.fy = d.fy, rig.cx = d.cx, rig.cy = d.cy, rig.b = d.baseline;
+  // The course data give no image size; the principal point is near the centre of KITTI's
+  // images, so the grid that spreads new landmarks spans twice it.
+  rig.width = static_cast<int>(std::ceil(2.0 * d.cx));
+  rig.height = static_cast<int>(std::ceil(2.0 * d.cy));
+  // The stored rotation is orthonormal only to 1.4e-7 in 0027.npz: the nearest rotation (SVD),
+  // so that inverse() (R^T) is the inverse.
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(d.T_imu_cam.R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  rig.T_imu_cam = d.T_imu_cam;
+  rig.T_imu_cam.R = svd.matrixU() * svd.matrixV().transpose();
+  return rig;
+}
+
+double robustSd(std::vector<double> x) {
+  if (x.empty()) return 0.0;
+  auto mid = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const double m = mid(x);
+  for (double& v : x) v = std::abs(v - m);
+  return 1.4826 * mid(x);
+}
+
+}  // namespace
+
+slam::Mat6 VelocityNoise::W() const {
+  slam::Vec6 d;
+  d << linear_density.cwiseAbs2(), angular_density.cwiseAbs2();
+  return d.asDiagonal();
+}
+
+VelocityNoise estimateVelocityNoise(const VislamDataset& data) {
+  VelocityNoise n;
+  const std::size_t T = data.size();
+  if (T < 3) throw std::invalid_argument(data.path + ": too few frames (" + std::to_string(T) + ") to estimate the velocity noise");
+  n.tau = (data.t.back() - data.t.front()) / static_cast<double>(T - 1);
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> dv, dw;
+    for (std::size_t k = 1; k < T; ++k) {
+      dv.push_back(data.v_b[k](axis) - data.v_b[k - 1](axis));
+      dw.push_back(data.w_b[k](axis) - data.w_b[k - 1](axis));
+    }
+    n.linear_sigma(axis) = robustSd(dv) / std::sqrt(2.0);
+    n.angular_sigma(axis) = robustSd(dw) / std::sqrt(2.0);
+  }
+  n.linear_density = n.linear_sigma * std::sqrt(n.tau);
+  n.angular_density = n.angular_sigma * std::sqrt(n.tau);
+  return n;
+}
+
+VislamRunResult runVislamDataset(const VislamDataset& data, const VislamRunOptions& options) {
+  if (options.filter.mode == slam::VislamMode::Localize)
+    throw std::invalid_argument("--mode localize needs a known landmark map, which the .npz course data do not have; "
+                                "use slam, map (landmarks on dead-reckoned poses) or dead_reckoning");
+  if (!(options.pixel_sigma > 0.0)) throw std::invalid_argument("--pixel-sigma: expected a number > 0");
+  VislamRunResult r;
+  r.rig = rigOf(data);
+  r.mode = slam::vislamModeName(options.filter.mode);
+  const int n = options.frames < 0 ? static_cast<int>(data.size())
+                                   : std::min(options.frames, static_cast<int>(data.size()));
+  if (n < 1) throw std::invalid_argument(data.path + ": no frames to run");
+  r.t0 = data.t[0];
+  slam::VislamEkf::InitialPose ip;
+  ip.t0 = 0.0;  // times since the first frame
+  slam::VislamEkf filter(r.rig, options.filter, ip);
+  slam::VislamOptions dr_options = options.filter;
+  dr_options.mode = slam::VislamMode::DeadReckoning;
+  slam::VislamEkf dr(r.rig, dr_options, ip);
+
+  r.frames.resize(static_cast<std::size_t>(n));
+  std::vector<std::vector<slam::StereoFeature>> observed(static_cast<std::size_t>(n));
+  double seconds = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double t = data.t[static_cast<std::size_t>(k)] - r.t0;
+    // The velocity of frame k holds until frame k + 1 (the course's T_{k+1} = T_k exp(tau_k u_k^)).
+    slam::BodyVelocity u;
+    u.t = t;
+    u.v_b = data.v_b[static_cast<std::size_t>(k)];
+    u.w_b = data.w_b[static_cast<std::size_t>(k)];
+    slam::StereoFrame f;
+    f.index = k;
+    f.t = t;
+    f.features = data.frames[static_cast<std::size_t>(k)];
+    for (slam::StereoFeature& s : f.features) s.sigma = options.pixel_sigma;
+    observed[static_cast<std::size_t>(k)] = f.features;
+    const slam::SensorEvent eu{t, 1, u}, ef{t, 0, f};
+    for (slam::VislamEkf* e : {&dr, &filter}) {
+      const auto start = std::chrono::steady_clock::now();
+      e->process(eu);
+      if (!(e == &filter && r.diverged)) e->process(ef);
+      if (e == &filter) seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    if (filter.diverged() && !r.diverged) {
+      r.diverged = true;
+      r.diverged_frame = k;
+      r.divergence = filter.divergence();
+    }
+    VislamFrame& out = r.frames[static_cast<std::size_t>(k)];
+    out.t = t;
+    out.T_wi = filter.imuPose();
+    out.T_wi_dr = dr.imuPose();
+    out.report = filter.report();
+    const auto cam = filter.camera();
+    if (cam) out.P_cam = cam->P_pose;
+  }
+  r.seconds = seconds;
+  r.rejected = filter.rejectedTotal();
+  r.health = filter.health().innovation;
+  r.landmarks = filter.landmarks();
+
+  // Reprojection residuals against the final map.
+  std::map<int, Eigen::Vector3d> map;
+  for (const slam::LandmarkEstimate& l : r.landmarks)
+    if (l.euclidean) map[l.id] = l.p_w;
+  for (int k = 0; k < n; ++k) {
+    VislamFrame& fr = r.frames[static_cast<std::size_t>(k)];
+    double ss = 0.0;
+    int count = 0;
+    for (const slam::StereoFeature& s : observed[static_cast<std::size_t>(k)]) {
+      const auto it = map.find(s.id);
+      if (it == map.end()) continue;
+      if (!(slam::cameraPoint(r.rig, fr.T_wi, it->second).z() > 0.0)) continue;
+      const Eigen::Vector4d e = s.z - slam::stereoProject(r.rig, fr.T_wi, it->second);
+      ss += e.squaredNorm();
+      ++count;
+    }
+    fr.residual_count = count;
+    fr.residual_rms = count > 0 ? std::sqrt(ss / (4.0 * count)) : 0.0;
+  }
+  return r;
+}
+
+slam::SE3 cameraInFirstCamera(const VislamRunResult& r, const slam::SE3& T_wi) {
+  const slam::SE3 T_wc0 = slam::compose(r.frames.front().T_wi, r.rig.T_imu_cam);
+  return slam::compose(slam::inverse(T_wc0), slam::compose(T_wi, r.rig.T_imu_cam));
+}
+
+void writeVislamDirectory(const VislamDataset& data, const VislamRunResult& r, const VislamRunOptions& options,
+                          const std::string& dir, bool overwrite) {
+  StagedDirectory out(dir, overwrite);
+  TextFile est_tum(out.file("est_cam.tum")), est_kitti(out.file("est_cam.kitti"));
+  TextFile dr_tum(out.file("dr_cam.tum")), dr_kitti(out.file("dr_cam.kitti"));
+  TextFile imu(out.file("est_imu.tum"));
+  TextFile metrics(out.file("metrics.csv"));
+  metrics.line(
+      "frame,t,measured,matched,added,dropped,landmarks,nis,nis_dof,rej_nonpositive_disparity,rej_too_far,"
+      "rej_vertical,rej_behind,rej_gated,residual_rms_px,residual_count,sd_x,sd_y,sd_z,sd_roll,sd_pitch,sd_yaw");
+  for (std::size_t k = 0; k < r.frames.size(); ++k) {
+    const VislamFrame& f = r.frames[k];
+    const slam::SE3 c = cameraInFirstCamera(r, f.T_wi), d = cameraInFirstCamera(r, f.T_wi_dr);
+    est_tum.printf("%s", eval::tumLine(f.t, c).c_str());
+    est_kitti.printf("%s", eval::kittiLine(c).c_str());
+    dr_tum.printf("%s", eval::tumLine(f.t, d).c_str());
+    dr_kitti.printf("%s", eval::kittiLine(d).c_str());
+    imu.printf("%s", eval::tumLine(f.t, f.T_wi).c_str());
+    const slam::VislamFrameReport& p = f.report;
+    const slam::VislamRejections& q = p.rejected;
+    metrics.printf("%zu,%.9f,%d,%d,%d,%d,%d,%.9g,%d,%d,%d,%d,%d,%d,%.6g,%d", k, f.t, p.measured, p.matched, p.added,
+                   p.dropped, p.landmarks, p.nis, p.nis_dof, q.non_positive_disparity, q.too_far, q.vertical_mismatch,
+                   q.behind_camera, q.gated, f.residual_rms, f.residual_count);
+    for (int i = 0; i < 6; ++i) metrics.printf(",%.6g", std::sqrt(std::max(0.0, f.P_cam(i, i))));
+    metrics.line("");
+  }
+  // The map in the first camera's frame.
+  const slam::SE3 T_c0w = slam::inverse(slam::compose(r.frames.front().T_wi, r.rig.T_imu_cam));
+  TextFile lm(out.file("landmarks.csv"));
+  lm.line("id,x,y,z,p_xx,p_xy,p_xz,p_yy,p_yz,p_zz,first_frame,converged");
+  for (const slam::LandmarkEstimate& l : r.landmarks) {
+    if (!l.euclidean) continue;
+    const Eigen::Vector3d p = slam::act(T_c0w, l.p_w);
+    const Eigen::Matrix3d P = T_c0w.R * l.P_p * T_c0w.R.transpose();
+    lm.printf("%d,%.17g,%.17g,%.17g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d\n", l.id, p.x(), p.y(), p.z(), P(0, 0), P(0, 1),
+              P(0, 2), P(1, 1), P(1, 2), P(2, 2), l.first_frame, l.converged ? 1 : 0);
+  }
+  for (TextFile* f : {&est_tum, &est_kitti, &dr_tum, &dr_kitti, &imu, &metrics, &lm}) f->close();
+
+  std::vector<double> residuals;
+  long residual_obs = 0;
+  double residual_ss = 0.0;
+  for (const VislamFrame& f : r.frames) {
+    if (f.residual_count == 0) continue;
+    residuals.push_back(f.residual_rms);
+    residual_obs += f.residual_count;
+    residual_ss += f.residual_rms * f.residual_rms * 4.0 * f.residual_count;
+  }
+  std::sort(residuals.begin(), residuals.end());
+  const slam::VislamOptions& o = options.filter;
+  nlohmann::json j;
+  j["kind"] = "vislam";
+  j["dataset"] = data.path;
+  j["keys"] = vislamKeysName(data.keys);
+  j["version"] = versionString();
+  j["mode"] = r.mode;
+  j["frames"] = r.frames.size();
+  j["t0"] = r.t0;
+  j["duration_s"] = r.frames.back().t;
+  j["rig"] = {{"fx", r.rig.fx}, {"fy", r.rig.fy}, {"cx", r.rig.cx}, {"cy", r.rig.cy}, {"baseline", r.rig.b}};
+  j["options"] = {{"pixel_sigma_px", options.pixel_sigma},
+                  {"max_landmarks", o.max_landmarks},
+                  {"drop_after_frames", o.drop_after_frames},
+                  {"grid", {o.grid_cols, o.grid_rows}},
+                  {"gate_alpha", o.gate_alpha},
+                  {"max_depth", o.max_depth},
+                  {"max_vertical_px", o.max_vertical_px},
+                  {"first_estimate_jacobians", o.first_estimate_jacobians},
+                  {"W_diagonal", {o.W(0, 0), o.W(1, 1), o.W(2, 2), o.W(3, 3), o.W(4, 4), o.W(5, 5)}}};
+  j["rejected"] = {{"non_positive_disparity", r.rejected.non_positive_disparity},
+                   {"too_far", r.rejected.too_far},
+                   {"vertical_mismatch", r.rejected.vertical_mismatch},
+                   {"behind_camera", r.rejected.behind_camera},
+                   {"gated", r.rejected.gated}};
+  j["landmarks"] = r.landmarks.size();
+  j["residuals"] = {{"observations", residual_obs},
+                    {"rms_px", residual_obs > 0 ? std::sqrt(residual_ss / (4.0 * residual_obs)) : 0.0},
+                    {"median_frame_rms_px", residuals.empty() ? 0.0 : residuals[residuals.size() / 2]}};
+  j["diverged"] = r.diverged;
+  j["diverged_frame"] = r.diverged ? nlohmann::json(r.diverged_frame) : nlohmann::json(nullptr);
+  j["divergence"] = r.divergence;
+  j["health"] = {{"inconsistent", r.health.inconsistent()},
+                 {"first_failed_frame", r.health.inconsistent() ? nlohmann::json(r.health.first_failed_frame)
+                                                                 : nlohmann::json(nullptr)},
+                 {"reason", r.health.reason}};
+  writeFileAtomic(out.file("summary.json"), j.dump(2) + "\n");
+  const nlohmann::json timing = {{"filter_seconds", r.seconds},
+                                 {"ms_per_frame", 1e3 * r.seconds / static_cast<double>(r.frames.size())}};
+  writeFileAtomic(out.file("timing.json"), timing.dump(2) + "\n");
+  out.commit();
+}
+
+}  // namespace sim
