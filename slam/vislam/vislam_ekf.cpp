@@ -41,6 +41,14 @@ const char* vislamModeName(VislamMode m) {
   return "?";
 }
 
+const char* vislamErrorFormName(VislamErrorForm f) {
+  switch (f) {
+    case VislamErrorForm::Invariant: return "invariant";
+    case VislamErrorForm::Body: return "body";
+  }
+  return "?";
+}
+
 Mat6 VislamOptions::defaultW() {
   const double delta = 0.1, sv = 0.05, sw = 0.005;
   Vec6 d;
@@ -105,6 +113,12 @@ VislamEkf::VislamEkf(const StereoRig& rig, const VislamOptions& options, const I
   const int capacity = 6 + (has_map ? 3 * options.max_landmarks : 0);
   P_ = Eigen::MatrixXd::Zero(capacity, capacity);
   P_.topLeftCorner<6, 6>() = 0.5 * (init.P + init.P.transpose());
+  if (invariant()) {
+    // T exp(xi^) = exp((Ad(T) xi)^) T: the world-frame error is Ad(T) xi.
+    const Mat6 Ad = se3Adjoint(T_wi_);
+    const Mat6 PL = Ad * P_.topLeftCorner<6, 6>() * Ad.transpose();
+    P_.topLeftCorner<6, 6>() = 0.5 * (PL + PL.transpose());
+  }
   if (options.mode == VislamMode::Map) P_.topLeftCorner<6, 6>().setZero();  // poses are given
 }
 
@@ -150,9 +164,17 @@ void VislamEkf::predictTo(double t) {
   if (options_.mode == VislamMode::Map) return;  // the pose is taken as known: no covariance
   const Mat6 Jr = se3RightJacobian(tau * u_);
   auto P = P_.topLeftCorner(n_, n_);
+  if (invariant()) {
+    // exp(xi^) T exp(tau u^) exp((tau Jr du)^) = exp((xi + Ad(T') tau Jr du)^) T': F = I, the
+    // noise enters through Ad(T'); the landmark errors do not move.
+    const Mat6 G = se3Adjoint(T_wi_) * Jr;
+    Q_pending_ += tau * G * options_.W * G.transpose();
+    return;
+  }
   const Mat6 Pxx = P.topLeftCorner<6, 6>();
   Mat6 Pn = F * Pxx * F.transpose() + tau * Jr * options_.W * Jr.transpose();
   P.topLeftCorner<6, 6>() = 0.5 * (Pn + Pn.transpose());
+  F_since_frame_ = F * F_since_frame_;
   if (n_ > 6) {
     P.topRightCorner(6, n_ - 6) = F * P.topRightCorner(6, n_ - 6);
     P.bottomLeftCorner(n_ - 6, 6) = P.topRightCorner(6, n_ - 6).transpose();
@@ -170,6 +192,10 @@ void VislamEkf::processFrame(const StereoFrame& frame) {
   report_ = VislamFrameReport{};
   report_.frame = frames_;
   report_.measured = static_cast<int>(frame.features.size());
+  lin_ = VislamLinearisation{};
+  lin_.F = F_since_frame_;
+  flushNoise();
+  F_since_frame_.setIdentity();
   const int k_frame = frames_++;
   if (diverged()) return;
   if (options_.mode == VislamMode::DeadReckoning) {
@@ -223,13 +249,25 @@ void VislamEkf::processFrame(const StereoFrame& frame) {
     }
     Mat46 J_z_T;
     Mat43 J_z_m;
-    const bool fej = options_.first_estimate_jacobians && o.slot >= 0 &&
+    const bool fej = !invariant() && options_.first_estimate_jacobians && o.slot >= 0 &&
                      cameraPoint(rig_, T_wi_, slots_[o.slot].m_first).z() > 1e-9;
     const Vec4 h = stereoProject(rig_, T_wi_, m_w, fej ? nullptr : &J_z_T, fej ? nullptr : &J_z_m);
     if (fej) stereoProject(rig_, T_wi_, slots_[o.slot].m_first, &J_z_T, &J_z_m);
     o.nu = A * (f.z - h);
-    o.H_T = pose_estimated ? Mat36(A * J_z_T) : Mat36::Zero();
     o.H_m = A * J_z_m;
+    if (!pose_estimated) {
+      o.H_T.setZero();
+    } else if (!invariant()) {
+      o.H_T = A * J_z_T;
+    } else if (o.slot >= 0) {
+      // q_i = R^T (m - p): with p_true = Exp(phi) p + rho and m_true = Exp(phi) m + dm (first
+      // order) the rotation cancels, q_i_true = q_i + R^T (dm - rho): H_T = [-H_m, 0].
+      o.H_T << -o.H_m, Mat33::Zero();
+    } else {
+      // A known landmark does not move with the error: the right-perturbation Jacobian of the
+      // world-frame error, xi_right = Ad(T^-1) xi.
+      o.H_T = A * J_z_T * se3Adjoint(inverse(T_wi_));
+    }
     const double s2 = f.sigma * f.sigma;
     o.R = Vec3(s2, 0.5 * s2, s2).asDiagonal();
     if (o.slot < 0) o.R += o.H_m * known_it->second.P * o.H_m.transpose();
@@ -249,6 +287,7 @@ void VislamEkf::processFrame(const StereoFrame& frame) {
     obs.push_back(o);
   }
   fuse(obs);
+  for (const Observation& o : obs) lin_.rows.push_back({o.id, o.slot >= 0, o.H_T, o.H_m});
   if (!diverged()) {
     for (const Observation& o : obs)
       if (o.slot >= 0) slots_[o.slot].last_fused = k_frame;
@@ -312,6 +351,16 @@ void VislamEkf::fuse(std::vector<Observation>& obs) {
   dx.noalias() = Bt.transpose() * w;
   P.selfadjointView<Eigen::Lower>().rankUpdate(Bt.transpose(), -1.0);
   P.triangularView<Eigen::StrictlyUpper>() = P.transpose();
+  if (invariant()) {
+    // The group exponential of SE_{1+N}(3): T <- exp(dxi^) T, m <- Exp(dphi) m + Jl(dphi) dm.
+    const Vec6 dxi = pose_estimated ? Vec6(dx.head<6>()) : Vec6::Zero();
+    const Mat3 dR = so3Exp(dxi.tail<3>());
+    const Mat3 Jl = so3LeftJacobian(dxi.tail<3>());
+    for (std::size_t k = 0; k < slots_.size(); ++k)
+      slots_[k].m_w = dR * slots_[k].m_w + Jl * dx.segment<3>(offsetOf(static_cast<int>(k)));
+    if (pose_estimated) T_wi_ = compose(se3Exp(dxi), T_wi_);
+    return;
+  }
   for (std::size_t k = 0; k < slots_.size(); ++k) slots_[k].m_w += dx.segment<3>(offsetOf(static_cast<int>(k)));
   if (pose_estimated) {
     const Vec6 dxi = dx.head<6>();
@@ -319,6 +368,7 @@ void VislamEkf::fuse(std::vector<Observation>& obs) {
     if (options_.reset_covariance) {
       // The error about the corrected pose is Jr_SE3(dxi) times the error about the prior one.
       const Mat6 G = se3RightJacobian(dxi);
+      lin_.G = G;
       P.topRows<6>() = (G * P.topRows<6>()).eval();
       P.leftCols<6>() = (P.leftCols<6>() * G.transpose()).eval();
     }
@@ -342,7 +392,7 @@ LandmarkEstimate VislamEkf::estimateOf(int id, const Vec3& m_w, const Mat3& Pm, 
 void VislamEkf::removeSlot(int k) {
   const int off = offsetOf(k);
   const Slot& s = slots_[static_cast<std::size_t>(k)];
-  left_state_[s.id] = estimateOf(s.id, s.m_w, P_.block<3, 3>(off, off), s.first_frame);
+  left_state_[s.id] = estimateOf(s.id, s.m_w, landmarkCovariance(k, P_), s.first_frame);
   slot_of_.erase(s.id);
   const int last = static_cast<int>(slots_.size()) - 1;
   if (k != last) {
@@ -407,6 +457,8 @@ void VislamEkf::addLandmark(const StereoFeature& f, int frame) {
   Mat34 J_m_z;
   Mat36 J_m_T;
   const Vec3 m_w = stereoTriangulate(rig_, T_wi_, f.z, &J_m_z, &J_m_T);
+  // Invariant error: m_true = R_err (R q_i + p) + rho + R dq_i, so dm = rho + J_m_z dz.
+  if (invariant()) J_m_T << Mat3::Identity(), Mat3::Zero();
   const int off = n_;
   // Rows of the new block: J_m_T P_x* (its cross-covariance with the pose and, through the
   // pose, with every landmark), and its own block with the pixel noise.
@@ -452,6 +504,58 @@ bool VislamEkf::checkHealthy(int frame) {
   return false;
 }
 
+Eigen::MatrixXd VislamEkf::noiseMap() const {
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n_, 6);
+  L.topRows<6>().setIdentity();
+  for (std::size_t k = 0; k < slots_.size(); ++k)
+    L.block<3, 3>(offsetOf(static_cast<int>(k)), 3) = hat(slots_[k].m_w);
+  return L;
+}
+
+void VislamEkf::flushNoise() {
+  if (!invariant() || Q_pending_.isZero(0.0)) return;
+  // X exp(n) with a pose-only n moves the error by Ad_X n: the pose part Ad(T) n (accumulated in
+  // Q_pending_ as w = Ad(T) n) and each landmark's [m_i]x w_phi.
+  const Mat6 Q = 0.5 * (Q_pending_ + Q_pending_.transpose());
+  Q_pending_.setZero();
+  auto P = P_.topLeftCorner(n_, n_);
+  if (n_ == 6) {
+    P.topLeftCorner<6, 6>() += Q;
+    return;
+  }
+  const Eigen::MatrixXd L = noiseMap();
+  const Eigen::MatrixXd LQ = L * Q;
+  P.noalias() += LQ * L.transpose();
+}
+
+Eigen::MatrixXd VislamEkf::covariance() const {
+  Eigen::MatrixXd P = P_.topLeftCorner(n_, n_);
+  if (invariant() && !Q_pending_.isZero(0.0)) {
+    const Eigen::MatrixXd L = noiseMap();
+    P.noalias() += L * Q_pending_ * L.transpose();
+  }
+  return P;
+}
+
+Mat6 VislamEkf::imuCovariance() const {
+  const Mat6 Pxx = P_.topLeftCorner<6, 6>() + Q_pending_;
+  if (!invariant()) return Pxx;
+  const Mat6 Ai = se3Adjoint(inverse(T_wi_));
+  const Mat6 P = Ai * Pxx * Ai.transpose();
+  return 0.5 * (P + P.transpose());
+}
+
+Mat3 VislamEkf::landmarkCovariance(int k, const Eigen::MatrixXd& P) const {
+  const int off = offsetOf(k);
+  const Mat3 Pmm = P.block<3, 3>(off, off);
+  if (!invariant()) return Pmm;
+  // m_true = Exp(phi) m + dm = m + dm - [m]x phi to first order.
+  const Mat3 M = -hat(slots_[static_cast<std::size_t>(k)].m_w);
+  const Mat3 Pmp = P.block<3, 3>(off, 3);
+  const Mat3 C = Pmm + M * P.block<3, 3>(3, 3) * M.transpose() + Pmp * M.transpose() + M * Pmp.transpose();
+  return 0.5 * (C + C.transpose());
+}
+
 std::vector<int> VislamEkf::stateIds() const {
   std::vector<int> ids;
   for (const Slot& s : slots_) ids.push_back(s.id);
@@ -467,7 +571,7 @@ std::optional<CameraEstimate> VislamEkf::camera() const {
   c.t = t_;
   c.T_wc = compose(T_wi_, rig_.T_imu_cam);
   const Mat6 J = cameraNeesJacobian(T_wi_, rig_.T_imu_cam);
-  const Mat6 Pc = J * P_.topLeftCorner<6, 6>() * J.transpose();
+  const Mat6 Pc = J * imuCovariance() * J.transpose();
   c.P_pose = 0.5 * (Pc + Pc.transpose());
   // The body twist the filter predicts with, in the camera's terms.
   c.v_w = T_wi_.R * u_.head<3>();
@@ -482,9 +586,9 @@ std::vector<LandmarkEstimate> VislamEkf::landmarks() const {
     e.known = true;
     out[id] = e;
   }
+  const Eigen::MatrixXd P = slots_.empty() ? Eigen::MatrixXd() : covariance();
   for (std::size_t k = 0; k < slots_.size(); ++k) {
-    const int off = offsetOf(static_cast<int>(k));
-    out[slots_[k].id] = estimateOf(slots_[k].id, slots_[k].m_w, P_.block<3, 3>(off, off), slots_[k].first_frame);
+    out[slots_[k].id] = estimateOf(slots_[k].id, slots_[k].m_w, landmarkCovariance(static_cast<int>(k), P), slots_[k].first_frame);
   }
   std::vector<LandmarkEstimate> v;
   v.reserve(out.size());

@@ -32,6 +32,25 @@ enum class VislamMode {
 /// "dead_reckoning", "localize", "map", "slam".
 const char* vislamModeName(VislamMode m);
 
+/// How the filter defines the error of its state (docs/vislam.md, "Error forms").
+enum class VislamErrorForm {
+  /// The right-invariant error of SE_{1+N}(3) (Barrau and Bonnabel 2015): the pose error on the
+  /// LEFT, T_true = exp(xi^) T (world frame), and each landmark's error with the same rotation,
+  /// m_true = Exp(phi) m + Jl(phi) dm. The global transformation of pose and map, which stereo
+  /// vision cannot observe, is then the constant direction set N = [I 0; 0 I; I 0; ...] of
+  /// the error, annihilated by every linearised measurement at any estimate: the linearised
+  /// filter gains no information along it. F = I; first_estimate_jacobians and
+  /// reset_covariance do not apply.
+  Invariant,
+  /// The body-frame error T_true = T exp(xi^) with additive landmark errors m_true = m + dm:
+  /// its unobservable directions depend on the estimate, and the linearised filter gains
+  /// spurious information along them (docs/vislam.md measures it).
+  Body,
+};
+
+/// "invariant", "body".
+const char* vislamErrorFormName(VislamErrorForm f);
+
 /// Which sensor a KnownPose event's pose is of (Map mode).
 enum class KnownPoseFrame {
   Camera,  ///< KnownPose::T_wc is the left camera's pose (converted with T_imu_cam)
@@ -40,6 +59,10 @@ enum class KnownPoseFrame {
 
 struct VislamOptions {
   VislamMode mode = VislamMode::Slam;
+  /// The error the covariance is of (VislamErrorForm). Body by default: the invariant form
+  /// removes the spurious information along the global transformation but is not yet
+  /// consistent over all 50-run batches either (docs/vislam.md, "Error forms").
+  VislamErrorForm error_form = VislamErrorForm::Body;
   /// Process noise rate of the twist [rho ; phi] (6x6, PSD): an interval of tau seconds adds
   /// tau Jr W Jr^T to the pose covariance (Jr = Jr_SE3(tau u)). For white velocity samples of
   /// covariance Sigma_u held over Delta seconds each, W = Delta Sigma_u [(m/s)^2 s, (rad/s)^2 s].
@@ -63,10 +86,11 @@ struct VislamOptions {
   int grid_rows = 8;
   /// Sensor of KnownPose events.
   KnownPoseFrame known_pose_frame = KnownPoseFrame::Camera;
-  /// After each update carry the pose covariance to the tangent at the corrected pose,
-  /// P <- G P G^T with G = Jr_SE3(dxi) (the ESKF reset). Second order; on by default.
+  /// Body error form: after each update carry the pose covariance to the tangent at the
+  /// corrected pose, P <- G P G^T with G = Jr_SE3(dxi) (the ESKF reset). Second order; on by
+  /// default.
   bool reset_covariance = true;
-  /// Evaluate each landmark's measurement Jacobians at its first estimate (the triangulated
+  /// Body error form: evaluate each landmark's measurement Jacobians at its first estimate (the triangulated
   /// point) instead of the current one: the first-estimates Jacobian EKF of Huang, Mourikis and
   /// Roumeliotis (2008), which keeps the unobservable global pose of SLAM unobservable in the
   /// linearised filter (docs/vislam.md measures both). The innovation uses the current estimate.
@@ -109,9 +133,27 @@ struct VislamFrameReport {
   VislamRejections rejected;  ///< this frame's
 };
 
+/// The linearisation of the last frame, for checks of the filter's observability (the error
+/// form's transitions and measurement Jacobians exactly as the filter used them).
+struct VislamLinearisation {
+  /// Pose block of the error transition from the previous frame's posterior to this frame's
+  /// prior (the product of the prediction F's; the landmark block is I).
+  Mat6 F = Mat6::Identity();
+  /// Pose block of the transition at this frame's update (the covariance reset; I if none).
+  Mat6 G = Mat6::Identity();
+  struct Row {
+    int id = -1;        ///< landmark id
+    bool in_state = false;  ///< a state landmark (else a known one)
+    Mat36 H_T;          ///< reduced Jacobian w.r.t. the pose error
+    Mat3 H_m;           ///< w.r.t. the landmark error
+  };
+  std::vector<Row> rows;  ///< the fused measurements
+};
+
 class VislamEkf : public Estimator {
  public:
-  /// The IMU pose at t0 and its covariance in the filter's perturbation (right Lie, [rho ; phi]).
+  /// The IMU pose at t0 and its covariance in the right Lie perturbation T exp(xi^),
+  /// xi = [rho ; phi] (whatever the error form).
   struct InitialPose {
     double t0 = 0.0;
     SE3 T_wi;
@@ -136,14 +178,18 @@ class VislamEkf : public Estimator {
   EstimatorFrameReport frameReport() const override;
   EstimatorHealth health() const override;
 
-  /// The IMU pose and its covariance in the filter's perturbation.
+  /// The IMU pose and its covariance in the right Lie perturbation T exp(xi^) (InitialPose's).
   const SE3& imuPose() const { return T_wi_; }
-  Mat6 imuCovariance() const { return P_.topLeftCorner<6, 6>(); }
-  /// The whole covariance [xi ; m_1 .. m_N] (dim() x dim()), landmarks in stateIds() order.
-  Eigen::MatrixXd covariance() const { return P_.topLeftCorner(n_, n_); }
+  Mat6 imuCovariance() const;
+  /// The whole covariance of the filter's error [xi ; dm_1 .. dm_N] in its error form
+  /// (dim() x dim()), landmarks in stateIds() order.
+  Eigen::MatrixXd covariance() const;
+
   /// Ids of the landmarks in the state, in state order.
   std::vector<int> stateIds() const;
   const VislamFrameReport& report() const { return report_; }
+  /// The last frame's linearisation (VislamLinearisation).
+  const VislamLinearisation& linearisation() const { return lin_; }
   /// Rejections since the start.
   const VislamRejections& rejectedTotal() const { return rejected_total_; }
   /// Tangent dimension of the state (6 + 3 x landmarks in the state).
@@ -172,6 +218,9 @@ class VislamEkf : public Estimator {
   LandmarkEstimate estimateOf(int id, const Vec3& m_w, const Mat3& P, int first_frame) const;
   bool checkHealthy(int frame);
   int offsetOf(int k) const { return 6 + 3 * k; }
+  bool invariant() const { return options_.error_form == VislamErrorForm::Invariant; }
+  /// Slot k's position covariance (additive error), from the error form's blocks of P.
+  Mat3 landmarkCovariance(int k, const Eigen::MatrixXd& P) const;
 
   StereoRig rig_;
   VislamOptions options_;
@@ -191,6 +240,15 @@ class VislamEkf : public Estimator {
   };
   std::map<int, Known> known_;
   VislamFrameReport report_;
+  VislamLinearisation lin_;
+  Mat6 F_since_frame_ = Mat6::Identity();
+  // Invariant form: the world-frame pose noise of the predictions since the last flush. It moves
+  // the landmark errors too (each is defined with the pose's rotation error), so it enters the
+  // whole P as L Q L^T with L = [I ; [0, [m_i]x] ...]; applied once per frame (flushNoise).
+  Mat6 Q_pending_ = Mat6::Zero();
+  void flushNoise();
+  /// L (n x 6): how a world-frame pose noise enters the invariant error of the state.
+  Eigen::MatrixXd noiseMap() const;
   VislamRejections rejected_total_;
   InnovationHealthMonitor innovation_health_;
   std::string divergence_;

@@ -14,13 +14,15 @@ namespace {
 
 struct Anees {
   std::vector<double> per_frame;
-  double fraction_in_band = 0, mean = 0, lo = 0, hi = 0;
+  double fraction_in_band = 0, fraction_above = 0, mean = 0, lo = 0, hi = 0;
   std::vector<double> rms_position;  // over runs, per frame
 };
 
-Anees anees(const slam_test::VislamSim& s, VislamMode mode, int runs, std::uint64_t first_seed) {
+Anees anees(const slam_test::VislamSim& s, VislamMode mode, int runs, std::uint64_t first_seed,
+            VislamErrorForm form = VislamErrorForm::Body) {
   VislamOptions o;
   o.mode = mode;
+  o.error_form = form;
   o.drop_after_frames = 1000;  // the loop's landmarks stay, so returning closes it
   Anees a;
   a.per_frame.assign(static_cast<std::size_t>(s.frames), 0.0);
@@ -40,6 +42,7 @@ Anees anees(const slam_test::VislamSim& s, VislamMode mode, int runs, std::uint6
   int in = 0;
   for (double v : a.per_frame) {
     in += v >= a.lo && v <= a.hi;
+    a.fraction_above += v > a.hi ? 1.0 / s.frames : 0.0;
     a.mean += v / s.frames;
   }
   a.fraction_in_band = static_cast<double>(in) / s.frames;
@@ -78,15 +81,21 @@ TEST_CASE("vislam consistency: pose ANEES of Localize and Slam in the 95% band, 
   }
 }
 
+// Both error forms, seeds 1, 100001 and 200001 (50 runs each). Known to fail (docs/vislam.md,
+// "Error forms"): body SLAM at 100001 (0.24, overconfident), invariant SLAM at 1 and 100001
+// (0.83 each: under- and overconfident).
 TEST_CASE("vislam consistency over 50 runs: >= 90% of frames in the two-sided 95% ANEES band", "[vislam][statistical][slow]") {
   slam_test::VislamSim s;
   const int runs = 50;
-  for (VislamMode mode : {VislamMode::Localize, VislamMode::Slam}) {
-    for (std::uint64_t seed : {1u, 100001u}) {
-      const Anees a = anees(s, mode, runs, seed);
-      std::printf("%s, %d runs from seed %llu: %.3f of %d frames in [%.3f, %.3f], ANEES %.3f\n", vislamModeName(mode), runs,
-                  static_cast<unsigned long long>(seed), a.fraction_in_band, s.frames, a.lo, a.hi, a.mean);
-      CHECK(a.fraction_in_band >= 0.9);
+  for (VislamErrorForm form : {VislamErrorForm::Invariant, VislamErrorForm::Body}) {
+    for (VislamMode mode : {VislamMode::Localize, VislamMode::Slam}) {
+      for (std::uint64_t seed : {1u, 100001u, 200001u}) {
+        const Anees a = anees(s, mode, runs, seed, form);
+        std::printf("%s form, %s, %d runs from seed %llu: %.3f of %d frames in [%.3f, %.3f] (%.3f above), ANEES %.3f\n",
+                    vislamErrorFormName(form), vislamModeName(mode), runs, static_cast<unsigned long long>(seed),
+                    a.fraction_in_band, s.frames, a.lo, a.hi, a.fraction_above, a.mean);
+        CHECK(a.fraction_in_band >= 0.9);
+      }
     }
   }
 }

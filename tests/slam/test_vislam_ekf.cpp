@@ -63,6 +63,7 @@ TEST_CASE("vislam ekf: rejections are counted per reason", "[vislam][unit]") {
 
 TEST_CASE("vislam ekf: a new landmark's covariance and its cross-covariance with the pose", "[vislam][unit]") {
   VislamOptions o;
+  o.error_form = VislamErrorForm::Body;
   VislamEkf::InitialPose init;
   init.P = someP();
   VislamEkf ekf(rig(), o, init);
@@ -81,9 +82,38 @@ TEST_CASE("vislam ekf: a new landmark's covariance and its cross-covariance with
   CHECK_MATRIX_NEAR(P.block(6, 6, 3, 3), (J_T * someP() * J_T.transpose() + 0.64 * J_z * J_z.transpose()), 1e-12);
 }
 
+TEST_CASE("vislam ekf: the invariant error form's new landmark, its covariance in the output", "[vislam][unit]") {
+  // At T = I the world-frame error equals the body one, and dm = rho + J_m_z dz.
+  VislamOptions o;
+  o.error_form = VislamErrorForm::Invariant;
+  VislamEkf::InitialPose init;
+  init.P = someP();
+  VislamEkf ekf(rig(), o, init);
+  StereoFrame f;
+  f.t = 0.0;
+  const Vec3 m(-1.0, 0.5, 8.0);
+  const StereoFeature ft = feature(7, m, 0.8);
+  f.features.push_back(ft);
+  ekf.process({0.0, 0, f});
+  REQUIRE(ekf.dim() == 9);
+  Mat34 J_z;
+  Mat36 J_T;
+  stereoTriangulate(rig(), SE3::Identity(), ft.z, &J_z, &J_T);
+  Mat36 J_inv;
+  J_inv << Mat3::Identity(), Mat3::Zero();
+  const Eigen::MatrixXd P = ekf.covariance();
+  CHECK_MATRIX_NEAR(P.block(6, 0, 3, 6), (J_inv * someP()), 1e-12);
+  CHECK_MATRIX_NEAR(P.block(6, 6, 3, 3), (J_inv * someP() * J_inv.transpose() + 0.64 * J_z * J_z.transpose()), 1e-12);
+  // The output's additive covariance m + dm - [m]x phi equals the body form's J_T P J_T^T + ..
+  const auto lm = ekf.landmarks();
+  REQUIRE(lm.size() == 1);
+  CHECK_MATRIX_NEAR(lm[0].P_p, (J_T * someP() * J_T.transpose() + 0.64 * J_z * J_z.transpose()), 1e-9);
+}
+
 TEST_CASE("vislam ekf: the three-row update equals a dense four-row Kalman update", "[vislam][unit]") {
   VislamOptions o;
   o.mode = VislamMode::Localize;
+  o.error_form = VislamErrorForm::Body;
   o.gate_alpha = 0.0;
   o.reset_covariance = false;
   VislamEkf::InitialPose init;
