@@ -418,10 +418,10 @@ void readSensor(MapReader& r, SensorConfig& s) {
 
 void readImu(MapReader& r, ImuConfig& m) {
   r.integer("id", m.id, 0);
+  r.number("rate_hz", m.rate_hz, {0.0, kMaxImuRateHz, true, false});
   using O = ImuConfig::Output;
   r.choice<O>("output", m.output, {{"inertial", O::Inertial}, {"velocity", O::Velocity}});
   r.number("velocity_noise_density", m.velocity_noise_density, atLeast(0));
-  r.number("rate_hz", m.rate_hz, {0.0, kMaxImuRateHz, true, false});
   r.number("accel_noise_density", m.accel_noise_density, atLeast(0));
   r.number("gyro_noise_density", m.gyro_noise_density, atLeast(0));
   r.number("accel_random_walk", m.accel_random_walk, atLeast(0));
@@ -555,6 +555,8 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
     v->number("max_depth", o.max_depth, above(0));
     v->number("max_vertical_px", o.max_vertical_px, above(0));
     v->boolean("first_estimate_jacobians", o.first_estimate_jacobians);
+    using F = slam::VislamErrorForm;
+    v->choice<F>("error_form", o.error_form, {{"body", F::Body}, {"invariant", F::Invariant}});
     if (auto w = v->section("process_noise")) {
       double lin = 0.0, ang = 0.0;
       const bool l = w->number("linear_velocity_density", lin, atLeast(0), Need::Required);

@@ -16,7 +16,7 @@ namespace sim {
 
 namespace {
 
-slam::StereoRig rigOf(const VislamDataset& d) {
+slam::StereoRig rigOf(const VislamDataset& d, VislamRunOptions::CamTImu convention) {
   slam::StereoRig rig;
   rig.fx = d.fx, rig.fy = d.fy, rig.cx = d.cx, rig.cy = d.cy, rig.b = d.baseline;
   // The course data give no image size; the principal point is near the centre of KITTI's
@@ -28,6 +28,8 @@ slam::StereoRig rigOf(const VislamDataset& d) {
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(d.T_imu_cam.R, Eigen::ComputeFullU | Eigen::ComputeFullV);
   rig.T_imu_cam = d.T_imu_cam;
   rig.T_imu_cam.R = svd.matrixU() * svd.matrixV().transpose();
+  if (d.keys == VislamKeys::CamTImu && convention == VislamRunOptions::CamTImu::Mixed)
+    rig.T_imu_cam.t = -(d.T_imu_cam.R.transpose() * d.T_imu_cam.t);  // the stored translation, as it is
   return rig;
 }
 
@@ -75,7 +77,7 @@ VislamRunResult runVislamDataset(const VislamDataset& data, const VislamRunOptio
                                 "use slam, map (landmarks on dead-reckoned poses) or dead_reckoning");
   if (!(options.pixel_sigma > 0.0)) throw std::invalid_argument("--pixel-sigma: expected a number > 0");
   VislamRunResult r;
-  r.rig = rigOf(data);
+  r.rig = rigOf(data, options.cam_t_imu);
   r.mode = slam::vislamModeName(options.filter.mode);
   const int n = options.frames < 0 ? static_cast<int>(data.size())
                                    : std::min(options.frames, static_cast<int>(data.size()));
@@ -210,6 +212,13 @@ void writeVislamDirectory(const VislamDataset& data, const VislamRunResult& r, c
   j["kind"] = "vislam";
   j["dataset"] = data.path;
   j["keys"] = vislamKeysName(data.keys);
+  j["cam_T_imu"] = data.keys == VislamKeys::CamTImu
+                       ? (options.cam_t_imu == VislamRunOptions::CamTImu::Mixed ? "mixed" : "rigid")
+                       : "not in the file";
+  j["T_imu_cam"] = {{"R", {{r.rig.T_imu_cam.R(0, 0), r.rig.T_imu_cam.R(0, 1), r.rig.T_imu_cam.R(0, 2)},
+                           {r.rig.T_imu_cam.R(1, 0), r.rig.T_imu_cam.R(1, 1), r.rig.T_imu_cam.R(1, 2)},
+                           {r.rig.T_imu_cam.R(2, 0), r.rig.T_imu_cam.R(2, 1), r.rig.T_imu_cam.R(2, 2)}}},
+                    {"t", {r.rig.T_imu_cam.t(0), r.rig.T_imu_cam.t(1), r.rig.T_imu_cam.t(2)}}};
   j["version"] = versionString();
   j["mode"] = r.mode;
   j["frames"] = r.frames.size();
@@ -224,6 +233,7 @@ void writeVislamDirectory(const VislamDataset& data, const VislamRunResult& r, c
                   {"max_depth", o.max_depth},
                   {"max_vertical_px", o.max_vertical_px},
                   {"first_estimate_jacobians", o.first_estimate_jacobians},
+                  {"error_form", slam::vislamErrorFormName(o.error_form)},
                   {"W_diagonal", {o.W(0, 0), o.W(1, 1), o.W(2, 2), o.W(3, 3), o.W(4, 4), o.W(5, 5)}}};
   j["rejected"] = {{"non_positive_disparity", r.rejected.non_positive_disparity},
                    {"too_far", r.rejected.too_far},

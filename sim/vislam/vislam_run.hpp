@@ -18,6 +18,14 @@ struct VislamRunOptions {
   slam::VislamOptions filter;
   double pixel_sigma = 1.0;   ///< sd of each stereo pixel coordinate [px]
   int frames = -1;            ///< frames to run from the start; -1: all
+  /// How a `cam_T_imu` file's extrinsic is read (docs/vislam.md, "The extrinsic of 0027.npz").
+  /// `Mixed` (default): its rotation maps IMU to camera and its translation is the camera's
+  /// position in the IMU frame, T_imu_cam = (R^T, t): KITTI's geometry (the IMU 1.1 m behind,
+  /// 0.3 m left of and 0.7 m below the left camera) and, on KITTI 07, VI-SLAM's APE of 9.3 m
+  /// against 22.3 m. `Rigid`: the matrix is a rigid transform, T_imu_cam = its inverse.
+  /// `imu_T_cam` files are always read as stored.
+  enum class CamTImu { Mixed, Rigid };
+  CamTImu cam_t_imu = CamTImu::Mixed;
 };
 
 /// The white noise of the dataset's velocities, estimated from the data alone: per axis, the

@@ -14,11 +14,13 @@ struct VislamArgs {
   int features = 200;
   int frames = -1;
   int drop_after = 10;
-  double pixel_sigma = 2.0;
+  double pixel_sigma = 1.5;  // the NIS rule on 0027.npz: NIS per dof 1.06 (docs/vislam.md)
   double linear_noise = -1.0, angular_noise = -1.0;  // [m/s/sqrt(Hz)], [rad/s/sqrt(Hz)]; < 0: from the data
   double max_depth = 60.0;
   double gate_alpha = 1e-3;
   std::string fej = "on";
+  std::string error_form = "invariant";
+  std::string cam_t_imu = "mixed";
   bool force = false;
 };
 
@@ -32,7 +34,9 @@ int runVislam(const VislamArgs& a) {
   o.filter.max_depth = a.max_depth;
   o.filter.gate_alpha = a.gate_alpha;
   o.filter.first_estimate_jacobians = a.fej == "on";
+  o.filter.error_form = a.error_form == "invariant" ? slam::VislamErrorForm::Invariant : slam::VislamErrorForm::Body;
   o.pixel_sigma = a.pixel_sigma;
+  o.cam_t_imu = a.cam_t_imu == "rigid" ? sim::VislamRunOptions::CamTImu::Rigid : sim::VislamRunOptions::CamTImu::Mixed;
   o.frames = a.frames;
 
   sim::VislamDataset data;
@@ -108,6 +112,15 @@ const cli::RegisterCommand kVislam(37, [](CLI::App& app) -> std::function<int()>
       ->capture_default_str();
   c->add_option("--fej", a->fej, "First-estimate Jacobians for landmarks: on or off")
       ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  c->add_option("--error-form", a->error_form,
+                 "The error the covariance is of: body (right perturbation, landmarks additive) or invariant (docs/vislam.md)")
+      ->check(CLI::IsMember({"body", "invariant"}))
+      ->capture_default_str();
+  c->add_option("--cam-t-imu", a->cam_t_imu,
+                 "A cam_T_imu file's extrinsic: mixed (rotation IMU to camera, translation the camera in the IMU frame) or "
+                 "rigid (a rigid transform, inverted); docs/vislam.md")
+      ->check(CLI::IsMember({"mixed", "rigid"}))
       ->capture_default_str();
   c->add_flag("--force", a->force, "Replace an existing output folder once the new one is complete");
   return [a, c]() { return *c ? runVislam(*a) : -1; };
