@@ -141,6 +141,9 @@ estimator:
   type: vislam
   vislam:
     mode: slam
+    # The right-invariant error (docs/vislam.md, "Error forms"): with the body form the map's
+    # turnover (landmarks leave after 10 frames unseen) makes SLAM's pose NEES 486 on run 0.
+    error_form: invariant
     max_landmarks: 200
     drop_after_frames: 10
     grid: [16, 8]
