@@ -70,6 +70,12 @@ TEST_CASE("slambot vislam writes the trajectories, map and metrics of a course d
   for (double& v : m) kitti >> v;
   const double identity[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
   for (int i = 0; i < 12; ++i) CHECK(m[i] == Approx(identity[i]).margin(1e-12));
+  // `slambot plot` draws its top view.
+  const Result plot = run("plot " + out.string());
+  INFO(plot.out);
+  CHECK(plot.code == 0);
+  CHECK(fs::exists(out / "top_view.png"));
+  fs::remove(out / "top_view.png");
   // Same input, same bytes (timing.json aside).
   const fs::path again = scratch("cut_again");
   REQUIRE(run("vislam " + kCut + " --out " + again.string()).code == 0);

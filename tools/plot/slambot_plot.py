@@ -297,6 +297,65 @@ def load_run(folder):
     return run
 
 
+def is_vislam(folder):
+    path = os.path.join(folder, "summary.json")
+    if not os.path.isfile(path) or not os.path.exists(os.path.join(folder, "dr_cam.tum")):
+        return False
+    return read_json(path).get("kind") == "vislam"
+
+
+def load_vislam(folder):
+    """A `slambot vislam --out` folder: the filter's and dead reckoning's camera in the first
+    camera's frame, the map, and an optional reference trajectory (kitti_t or TUM) given by
+    the environment variable SLAMBOT_PLOT_REFERENCE."""
+    import numpy as np
+    run = {"folder": folder, "summary": read_json(os.path.join(folder, "summary.json"))}
+    for name in ("est_cam.tum", "dr_cam.tum"):
+        run[name] = read_numeric_table(_require_file(folder, name, "a camera trajectory"), 8, "t tx ty tz qx qy qz qw")
+    lm = read_csv(_require_file(folder, "landmarks.csv", "the map"), ["x", "y", "z", "p_xx", "p_zz"])
+    run["landmarks"] = {k: np.array(v) for k, v in lm.items()}
+    run["reference"] = None
+    ref = os.environ.get("SLAMBOT_PLOT_REFERENCE", "")
+    if ref:
+        rows = []
+        with open(ref) as f:
+            for n, line in enumerate(f, 1):
+                v = line.split()
+                if not v or v[0].startswith("#"):
+                    continue
+                if len(v) == 13:    # kitti_t: t, then [R | t] row-major
+                    rows.append((float(v[4]), float(v[8]), float(v[12])))
+                elif len(v) == 8:   # TUM
+                    rows.append((float(v[1]), float(v[2]), float(v[3])))
+                else:
+                    raise BadInput("%s:%d: expected 13 (kitti_t) or 8 (TUM) columns, found %d" % (ref, n, len(v)))
+        run["reference"] = np.array(rows)
+    return run
+
+
+def plot_vislam_top_view(run, plt):
+    """Top view in the first camera's frame (x right, z forward): the map, dead reckoning,
+    the filter and, when given, the reference."""
+    fig, ax = plt.subplots(figsize=(8, 8))
+    lm = run["landmarks"]
+    if lm["x"].size:
+        ax.scatter(lm["x"], lm["z"], s=1, c="0.75", label="map (%d landmarks)" % lm["x"].size, rasterized=True)
+    dr, est = run["dr_cam.tum"], run["est_cam.tum"]
+    ax.plot(dr[:, 1], dr[:, 3], color="tab:orange", lw=1.2, label="dead reckoning")
+    ax.plot(est[:, 1], est[:, 3], color="tab:blue", lw=1.5, label="VI-EKF (%s)" % run["summary"].get("mode", "?"))
+    if run["reference"] is not None:
+        ref = run["reference"]
+        ax.plot(ref[:, 0], ref[:, 2], color="k", lw=1.0, ls="--", label="reference")
+    ax.plot(est[0, 1], est[0, 3], "ko", ms=4)
+    ax.set_xlabel("x (right of the first camera) [m]")
+    ax.set_ylabel("z (ahead of the first camera) [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, lw=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title("%s: top view" % os.path.basename(run["summary"].get("dataset", run["folder"])))
+    return fig
+
+
 def _title(run, what):
     s = run["summary"]
     name = s.get("scenario", os.path.basename(os.path.normpath(run["folder"])))
@@ -1102,15 +1161,18 @@ def main(argv):
     out_dir = argv[2] if len(argv) == 3 else folder
     try:
         if not os.path.isdir(folder):
-            raise BadInput("%s: no such folder; expected a run folder (`slambot run --out`), a Monte Carlo folder "
+            raise BadInput("%s: no such folder; expected a run folder (`slambot run --out`), a vislam folder (`slambot vislam --out`), a Monte Carlo folder "
                            "(`slambot mc`), a Monte Carlo sweep (`slambot mc --sweep`) or an observe folder "
                            "(`slambot observe`)" % folder)
-        is_mc_sweep_folder = is_mc_sweep(folder)
+        vislam = is_vislam(folder)
+        is_mc_sweep_folder = not vislam and is_mc_sweep(folder)
         is_sweep = not is_mc_sweep_folder and os.path.exists(os.path.join(folder, "sweep.csv"))
         is_observe = os.path.exists(os.path.join(folder, "observe.csv"))
         is_mc = os.path.exists(os.path.join(folder, "anees.csv")) or \
             os.path.exists(os.path.join(folder, "mc_summary.json"))
-        if is_mc_sweep_folder:
+        if vislam:
+            data = load_vislam(folder)
+        elif is_mc_sweep_folder:
             data = load_mc_sweep(folder)
         elif is_sweep:
             data = load_sweep(folder)
@@ -1134,7 +1196,9 @@ def main(argv):
         return EXIT_FAILURE
     try:
         os.makedirs(out_dir, exist_ok=True)
-        if is_mc_sweep_folder:
+        if vislam:
+            figures = [("top_view", plot_vislam_top_view(data, plt))]
+        elif is_mc_sweep_folder:
             figures = [("sweep", plot_mc_sweep(data, plt))]
         elif is_sweep:
             figures = [("sweep", plot_sweep(data, plt))]
