@@ -9,6 +9,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include <filesystem>
+
+#include "sim/vislam/vislam_run.hpp"
 #include "slam/vislam/vislam_ekf.hpp"
 
 namespace {
@@ -71,7 +74,49 @@ void BM_VislamFrame(benchmark::State& state) {
   state.counters["dense_product_ms"] = product_s * 1e3;
 }
 
+// The whole KITTI 07 drive (0027.npz, 1106 frames) as `slambot vislam` runs it (invariant
+// form, at most 200 landmarks, W from the data, 1.5 px), filter time per frame; the baseline
+// in the same run is one dense product of the full state's size (606 x 606 times 606 x 606).
+void BM_VislamKitti07(benchmark::State& state) {
+  const std::string path = SLAMBOT_SOURCE_DIR "/../shared/external/vislam/0027.npz";
+  if (!std::filesystem::exists(path)) {
+    state.SkipWithError("shared/external/vislam/0027.npz not found beside the checkout");
+    return;
+  }
+  static const sim::VislamDataset data = sim::loadVislamNpz(path);
+  sim::VislamRunOptions o;
+  o.filter.error_form = slam::VislamErrorForm::Invariant;
+  o.filter.max_depth = 60.0;
+  o.filter.W = sim::estimateVelocityNoise(data).W();
+  o.pixel_sigma = 1.5;
+  const int n = 6 + 3 * o.filter.max_landmarks;
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Constant(n, n, 0.5), B = Eigen::MatrixXd::Constant(n, n, 0.25);
+  Eigen::MatrixXd C(n, n);
+  const auto t0 = std::chrono::steady_clock::now();
+  int reps = 0;
+  do {
+    C.noalias() = A * B;
+    benchmark::DoNotOptimize(C.data());
+    ++reps;
+  } while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(300));
+  const double product_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+  double filter_s = 0.0;
+  std::size_t frames = 0;
+  for (auto _ : state) {
+    const sim::VislamRunResult r = sim::runVislamDataset(data, o);
+    filter_s += r.seconds;
+    frames += r.frames.size();
+    benchmark::DoNotOptimize(r.frames.back().T_wi.t.x());
+  }
+  const double ms_per_frame = 1e3 * filter_s / static_cast<double>(frames);
+  state.counters["filter_ms_per_frame"] = ms_per_frame;
+  state.counters["dense_product_ms"] = product_ms;
+  state.counters["frame_over_product"] = ms_per_frame / product_ms;
+  state.counters["faster_than_data_rate"] = (data.t.back() - data.t.front()) / (filter_s / state.iterations());
+}
+
 }  // namespace
 
+BENCHMARK(BM_VislamKitti07)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_VislamFrame)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
