@@ -255,6 +255,32 @@ void writeRunDirectory(const Scenario& scenario, const RunResult& r, const std::
     writeFileAtomic(out.file("image_measurements.csv"), imageMeasurementsCsv(r.image_measurements));
     writeFileAtomic(out.file("image_tracks.csv"), imageTracksCsv(r.image_tracks));
   }
+  {
+    // The world's fixed geometry, for plots: walls and obstacles on the ground plane.
+    nlohmann::json w;
+    w["walls"] = nlohmann::json::array();
+    for (const WallConfig& c : scenario.world.walls)
+      w["walls"].push_back({{"name", c.name},
+                            {"from", {c.from.x(), c.from.y()}},
+                            {"to", {c.to.x(), c.to.y()}},
+                            {"height", c.height},
+                            {"thickness", c.thickness}});
+    w["obstacles"] = nlohmann::json::array();
+    for (const ObstacleConfig& o : scenario.world.obstacles) {
+      const bool box = o.footprint.shape == Footprint::Shape::Box;
+      nlohmann::json j = {{"name", o.name},
+                          {"shape", box ? "box" : "circle"},
+                          {"position", {o.position.x(), o.position.y()}},
+                          {"yaw", o.yaw},
+                          {"height", o.footprint.height}};
+      if (box)
+        j["size"] = {o.footprint.size.x(), o.footprint.size.y()};
+      else
+        j["radius"] = o.footprint.radius;
+      w["obstacles"].push_back(j);
+    }
+    writeFileAtomic(out.file("world.json"), w.dump(2) + "\n");
+  }
   // The size and SHA-256 of every file written so far, so that a damaged folder is found
   // before it is trusted (resume, merge: batch_files::runDamage). timing.json follows: it is
   // not deterministic, and nothing reads it back. The marker (.slambot-output.json) is left

@@ -289,6 +289,8 @@ def load_run(folder):
     run["landmarks"] = {k: np.array(v) for k, v in lm.items()}
     summary_path = os.path.join(folder, "summary.json")
     run["summary"] = read_json(summary_path) if os.path.isfile(summary_path) else {}
+    world_path = os.path.join(folder, "world.json")
+    run["world"] = read_json(world_path) if os.path.isfile(world_path) else None
     pairs = match_times(run["est"][:, 0], run["truth"][:, 0])
     if len(pairs) == 0:
         raise BadInput("%s: no pose at the times of %s; expected the same frame times" %
@@ -420,6 +422,32 @@ def _ellipse_xy(cx, cy, cxx, cxy, cyy, k=3.0, n=72):
     return cx + pts[0], cy + pts[1]
 
 
+def _draw_world(ax, world):
+    """Walls and obstacles of world.json (a run folder's), in the world's x-y plane."""
+    import numpy as np
+    if not world:
+        return
+    first = True
+    for w in world.get("walls", []):
+        (ax0, ay0), (bx, by) = w["from"], w["to"]
+        ax.plot([ax0, bx], [ay0, by], color="saddlebrown", lw=2.5, alpha=0.7, solid_capstyle="butt",
+                label="wall" if first else None)
+        first = False
+    first = True
+    for o in world.get("obstacles", []):
+        x, y, yaw = o["position"][0], o["position"][1], o.get("yaw", 0.0)
+        if o.get("shape") == "circle":
+            a = np.linspace(0, 2 * np.pi, 60)
+            xs, ys = x + o["radius"] * np.cos(a), y + o["radius"] * np.sin(a)
+        else:
+            hx, hy = o["size"][0] / 2, o["size"][1] / 2
+            cx, cy = np.array([-hx, hx, hx, -hx, -hx]), np.array([-hy, -hy, hy, hy, -hy])
+            c, s = np.cos(yaw), np.sin(yaw)
+            xs, ys = x + c * cx - s * cy, y + s * cx + c * cy
+        ax.fill(xs, ys, color="tan", alpha=0.5, label="obstacle" if first else None)
+        first = False
+
+
 def plot_top_view(run, plt):
     import numpy as np
     truth, est, L = run["truth"], run["est"], run["landmarks"]
@@ -455,6 +483,7 @@ def plot_top_view(run, plt):
                 ax.plot(ex, ey, color=color, lw=0.6, alpha=0.7 if converged[i] or known[i] else 0.3)
         ax.plot(L["x"][sel], L["y"][sel], marker, color=color, ms=5, alpha=alpha, ls="none",
                 label="%s (%d)" % (label, np.count_nonzero(sel)))
+    _draw_world(ax, run.get("world"))
     tsel = np.isfinite(L["true_x"]) & np.isfinite(L["true_y"])
     ax.plot(L["true_x"][tsel], L["true_y"][tsel], "x", color="gray", ms=5, ls="none",
             label="true feature position")
