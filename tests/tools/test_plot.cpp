@@ -309,3 +309,28 @@ TEST_CASE("plot: a Monte Carlo folder names its worst run", "[plot][tools]") {
   checkPng(dir / "nees_histogram.png");
   fs::remove_all(dir);
 }
+
+TEST_CASE("a run folder's world.json holds the walls and obstacles, and the top view draws them", "[cli][plot]") {
+  REQUIRE_PLOTTING();
+  // Before: the top view had no walls (issue 21), and the run wrote nothing of the world.
+  const fs::path out = scratch("world");
+  Result r = slambot("run " + kSource + "/scenarios/room_static.yaml --set duration=1 --out " + out.string());
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  std::ifstream in(out / "world.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(text.find("\"north\"") != std::string::npos);
+  CHECK(text.find("\"pillar\"") != std::string::npos);
+  CHECK(text.find("\"circle\"") != std::string::npos);
+  r = shell("/usr/bin/python3 " + kScript + " " + out.string());
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  checkPng(out / "top_view.png");
+  // A folder of an older slambot without world.json still plots.
+  fs::remove(out / "world.json");
+  fs::remove(out / "top_view.png");
+  r = shell("/usr/bin/python3 " + kScript + " " + out.string());
+  CHECK(r.code == 0);
+  checkPng(out / "top_view.png");
+  fs::remove_all(out);
+}
