@@ -81,3 +81,64 @@ TEST_CASE("vislam in a scenario: the stereo pair and a velocity IMU are asked fo
   CHECK(j["estimator"].get<std::string>().find("vislam") == 0);
   CHECK(j["gauge"].get<std::string>().find("initial pose prior") == 0);
 }
+
+namespace {
+
+// The fraction of frames whose pose ANEES over `runs` runs lies in its two-sided 95% band, and
+// the pooled ANEES, for a scenario and seed (as `slambot mc` computes them).
+std::pair<double, double> poseBand(const sim::Scenario& base, std::uint64_t seed, int runs) {
+  sim::Scenario s = base;
+  s.seed = seed;
+  std::vector<double> sum;
+  for (int k = 0; k < runs; ++k) {
+    sim::RunOptions o;
+    o.run = static_cast<std::uint64_t>(k);
+    const sim::RunResult r = sim::runEstimator(s, o);
+    REQUIRE_FALSE(r.diverged);
+    if (sum.empty()) sum.assign(r.frames.size(), 0.0);
+    for (std::size_t i = 0; i < r.frames.size(); ++i) sum[i] += r.frames[i].nees_pose;
+  }
+  const boost::math::chi_squared dist(6.0 * runs);
+  const double lo = boost::math::quantile(dist, 0.025) / runs, hi = boost::math::quantile(dist, 0.975) / runs;
+  int in = 0;
+  double pooled = 0.0;
+  for (double v : sum) {
+    in += v / runs >= lo && v / runs <= hi;
+    pooled += v / runs / static_cast<double>(sum.size());
+  }
+  return {static_cast<double>(in) / static_cast<double>(sum.size()), pooled};
+}
+
+const std::string kRoom = std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/vislam_room.yaml";
+
+sim::Scenario room(const std::vector<std::string>& overrides) {
+  sim::LoadResult r = sim::loadScenarioFile(kRoom, overrides);
+  for (const auto& e : r.errors) FAIL(sim::formatDiagnostic(e));
+  REQUIRE(r.ok());
+  return *r.scenario;
+}
+
+}  // namespace
+
+TEST_CASE("vislam SLAM, invariant form, on the hand-held vislam_room: pose ANEES in its band", "[vislam][scenario][statistical]") {
+  // 4 runs of 10 s (301 frames at 30 Hz) at seed 1: the fraction of frames in the
+  // two-sided 95% band of 4 runs is asserted >= 0.8 (frames are correlated; 50 runs in the
+  // [slow] case below), and the body form, whose unobservable directions gain information,
+  // is shown to fall below the invariant form on the same runs.
+  const auto inv = poseBand(room({"duration=10"}), 1, 4);
+  const auto body = poseBand(room({"duration=10", "estimator.vislam.error_form=body"}), 1, 4);
+  INFO("invariant: " << inv.first << " of frames in band, ANEES " << inv.second << "; body: " << body.first << ", "
+                     << body.second);
+  CHECK(inv.first >= 0.8);
+  CHECK(body.second > inv.second);
+}
+
+TEST_CASE("vislam SLAM on vislam_room over 50 runs: >= 90% of frames in the 95% band at two seeds", "[vislam][scenario][statistical][slow]") {
+  // Measured (slambot mc, 50 runs, 601 frames): seed 1 100% of frames in band, ANEES 6.09;
+  // seed 2 91.3%, 6.56 (band [5.08, 7.00]). Body form at seed 1: 16.5%, 7.58.
+  for (std::uint64_t seed : {1u, 2u}) {
+    const auto b = poseBand(room({}), seed, 50);
+    INFO("seed " << seed << ": " << b.first << " of frames in band, ANEES " << b.second);
+    CHECK(b.first >= 0.9);
+  }
+}
