@@ -41,6 +41,21 @@ slam::StereoFrame frameOf(const slam::StereoRig& r, int n, int index) {
   return f;
 }
 
+// Seconds of one dense product (rows x inner) times (inner x cols), averaged over 300 ms: the
+// baseline each case measures in its own run.
+double denseProductSeconds(int rows, int inner, int cols) {
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Constant(rows, inner, 0.5), B = Eigen::MatrixXd::Constant(inner, cols, 0.25);
+  Eigen::MatrixXd C(rows, cols);
+  const auto t0 = std::chrono::steady_clock::now();
+  int reps = 0;
+  do {
+    C.noalias() = A * B;
+    benchmark::DoNotOptimize(C.data());
+    ++reps;
+  } while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(300));
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+}
+
 void BM_VislamFrame(benchmark::State& state) {
   const int n_landmarks = static_cast<int>(state.range(0));
   slam::VislamOptions o;
@@ -53,16 +68,7 @@ void BM_VislamFrame(benchmark::State& state) {
   for (; k < 20 && static_cast<int>(ekf.stateIds().size()) < n_landmarks; ++k) ekf.process({0.1 * (k + 1), 0, frameOf(rig(), n_landmarks, k)});
   const int n = ekf.dim();
   const int M = 3 * static_cast<int>(ekf.stateIds().size());
-  const Eigen::MatrixXd A = Eigen::MatrixXd::Constant(n, M, 0.5), B = Eigen::MatrixXd::Constant(M, n, 0.25);
-  Eigen::MatrixXd C(n, n);
-  const auto t0 = std::chrono::steady_clock::now();
-  int reps = 0;
-  do {
-    C.noalias() = A * B;
-    benchmark::DoNotOptimize(C.data());
-    ++reps;
-  } while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(300));
-  const double product_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+  const double product_s = denseProductSeconds(n, M, n);
   for (auto _ : state) {
     ekf.process({0.1 * (k + 1), 0, frameOf(rig(), n_landmarks, k)});
     ++k;
@@ -90,16 +96,7 @@ void BM_VislamKitti07(benchmark::State& state) {
   o.filter.W = sim::estimateVelocityNoise(data).W();
   o.pixel_sigma = 1.5;
   const int n = 6 + 3 * o.filter.max_landmarks;
-  const Eigen::MatrixXd A = Eigen::MatrixXd::Constant(n, n, 0.5), B = Eigen::MatrixXd::Constant(n, n, 0.25);
-  Eigen::MatrixXd C(n, n);
-  const auto t0 = std::chrono::steady_clock::now();
-  int reps = 0;
-  do {
-    C.noalias() = A * B;
-    benchmark::DoNotOptimize(C.data());
-    ++reps;
-  } while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(300));
-  const double product_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+  const double product_ms = 1e3 * denseProductSeconds(n, n, n);
   double filter_s = 0.0;
   std::size_t frames = 0;
   for (auto _ : state) {
