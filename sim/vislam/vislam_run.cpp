@@ -3,6 +3,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -72,9 +73,10 @@ VelocityNoise estimateVelocityNoise(const VislamDataset& data) {
 }
 
 VislamRunResult runVislamDataset(const VislamDataset& data, const VislamRunOptions& options) {
-  if (options.filter.mode == slam::VislamMode::Localize)
-    throw std::invalid_argument("--mode localize needs a known landmark map, which the .npz course data do not have; "
-                                "use slam, map (landmarks on dead-reckoned poses) or dead_reckoning");
+  if (options.filter.mode == slam::VislamMode::Localize && options.map.empty())
+    throw std::invalid_argument("--mode localize needs a known landmark map, which the .npz course data do not have: "
+                                "give one with --map (the landmarks.csv of a slam or map run), or use slam, map "
+                                "(landmarks on dead-reckoned poses) or dead_reckoning");
   if (!(options.pixel_sigma > 0.0)) throw std::invalid_argument("--pixel-sigma: expected a number > 0");
   VislamRunResult r;
   r.rig = rigOf(data, options.cam_t_imu);
@@ -86,6 +88,10 @@ VislamRunResult runVislamDataset(const VislamDataset& data, const VislamRunOptio
   slam::VislamEkf::InitialPose ip;
   ip.t0 = 0.0;  // times since the first frame
   slam::VislamEkf filter(r.rig, options.filter, ip);
+  // The known map, from the first camera's frame into the world (the IMU frame at frame 0).
+  for (const VislamRunOptions::MapPoint& m : options.map)
+    filter.addKnownLandmark(m.id, slam::act(r.rig.T_imu_cam, m.p_c0),
+                            r.rig.T_imu_cam.R * m.P * r.rig.T_imu_cam.R.transpose());
   slam::VislamOptions dr_options = options.filter;
   dr_options.mode = slam::VislamMode::DeadReckoning;
   slam::VislamEkf dr(r.rig, dr_options, ip);
@@ -151,6 +157,37 @@ VislamRunResult runVislamDataset(const VislamDataset& data, const VislamRunOptio
     fr.residual_rms = count > 0 ? std::sqrt(ss / (4.0 * count)) : 0.0;
   }
   return r;
+}
+
+std::vector<VislamRunOptions::MapPoint> readVislamMap(const std::string& path) {
+  std::vector<CsvRow> rows;
+  try {
+    rows = readCsvRows(path, 12, "landmarks.csv of slambot vislam (id,x,y,z,p_xx,...,first_frame,converged)");
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  static const char* kNames[] = {"id", "x", "y", "z", "p_xx", "p_xy", "p_xz", "p_yy", "p_yz", "p_zz"};
+  std::vector<VislamRunOptions::MapPoint> map;
+  for (const CsvRow& r : rows) {
+    double v[10];
+    for (int c = 0; c < 10; ++c) {
+      const std::string& cell = r.cells[static_cast<std::size_t>(c)];
+      char* end = nullptr;
+      v[c] = std::strtod(cell.c_str(), &end);
+      if (cell.empty() || *end != '\0' || !std::isfinite(v[c]))
+        throw std::invalid_argument(path + ":" + std::to_string(r.line) + ": column " + kNames[c] +
+                                    ": expected a finite number, got '" + cell + "'");
+    }
+    VislamRunOptions::MapPoint m;
+    m.id = static_cast<int>(v[0]);
+    if (!(v[0] >= 0 && v[0] == m.id))
+      throw std::invalid_argument(path + ":" + std::to_string(r.line) + ": column id: expected an integer >= 0");
+    m.p_c0 = Eigen::Vector3d(v[1], v[2], v[3]);
+    m.P << v[4], v[5], v[6], v[5], v[7], v[8], v[6], v[8], v[9];
+    map.push_back(m);
+  }
+  if (map.empty()) throw std::invalid_argument(path + ": no landmarks");
+  return map;
 }
 
 slam::SE3 cameraInFirstCamera(const VislamRunResult& r, const slam::SE3& T_wi) {

@@ -26,7 +26,18 @@ struct VislamRunOptions {
   /// `imu_T_cam` files are always read as stored.
   enum class CamTImu { Mixed, Rigid };
   CamTImu cam_t_imu = CamTImu::Mixed;
+  /// Localize mode: the known map, in the first camera's frame (what landmarks.csv holds).
+  struct MapPoint {
+    int id = -1;
+    Eigen::Vector3d p_c0 = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+  };
+  std::vector<MapPoint> map;
 };
+
+/// The map of a `slambot vislam --out` folder's landmarks.csv, for --mode localize. Throws
+/// std::invalid_argument naming the file, line and column of a problem.
+std::vector<VislamRunOptions::MapPoint> readVislamMap(const std::string& path);
 
 /// The white noise of the dataset's velocities, estimated from the data alone: per axis, the
 /// robust sd (1.4826 x median absolute deviation) of the first differences of the samples over

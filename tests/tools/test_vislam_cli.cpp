@@ -84,6 +84,18 @@ TEST_CASE("slambot vislam writes the trajectories, map and metrics of a course d
     const std::string sa((std::istreambuf_iterator<char>(a)), {}), sb((std::istreambuf_iterator<char>(b)), {});
     CHECK(sa == sb);
   }
+  // Localisation on the map the slam run made.
+  const fs::path loc = scratch("cut_localize");
+  r = run("vislam " + kCut + " --mode localize --map " + (out / "landmarks.csv").string() + " --out " + loc.string());
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  CHECK(lines(loc / "est_cam.tum") == 3);
+  // A malformed map is named by file, line and column.
+  std::ofstream(loc / "bad_map.csv") << "id,x,y,z,p_xx,p_xy,p_xz,p_yy,p_yz,p_zz,first_frame,converged\n3,1,2,x,1,0,0,1,0,1,0,1\n";
+  r = run("vislam " + kCut + " --mode localize --map " + (loc / "bad_map.csv").string());
+  CHECK(r.code == 2);
+  CHECK(r.out.find("bad_map.csv:2: column z") != std::string::npos);
+  fs::remove_all(loc);
   fs::remove_all(out);
   fs::remove_all(again);
 }
@@ -99,6 +111,7 @@ TEST_CASE("slambot vislam refuses bad input by name, exit 2, nothing written", "
   INFO(r.out);
   CHECK(r.code == 2);
   CHECK(r.out.find("needs a known landmark map") != std::string::npos);
+  CHECK(r.out.find("--map") != std::string::npos);
   CHECK_FALSE(fs::exists(out));
   r = run("vislam " + std::string(SLAMBOT_SOURCE_DIR) + "/tests/fuzz/npz/refusals.npz --out " + out.string());
   INFO(r.out);

@@ -10,7 +10,7 @@
 namespace {
 
 struct VislamArgs {
-  std::string file, out, mode = "slam";
+  std::string file, out, mode = "slam", map;
   int features = 200;
   int frames = -1;
   int drop_after = 10;
@@ -38,6 +38,10 @@ int runVislam(const VislamArgs& a) {
   o.pixel_sigma = a.pixel_sigma;
   o.cam_t_imu = a.cam_t_imu == "rigid" ? sim::VislamRunOptions::CamTImu::Rigid : sim::VislamRunOptions::CamTImu::Mixed;
   o.frames = a.frames;
+  if (!a.map.empty()) {
+    if (a.mode != "localize") throw std::invalid_argument("--map is for --mode localize");
+    o.map = sim::readVislamMap(a.map);
+  }
 
   sim::VislamDataset data;
   try {
@@ -90,6 +94,7 @@ const cli::RegisterCommand kVislam(37, [](CLI::App& app) -> std::function<int()>
   c->add_option("--mode", a->mode, "slam, map (landmarks on dead-reckoned poses) or dead_reckoning")
       ->check(CLI::IsMember({"slam", "map", "localize", "dead_reckoning"}))
       ->capture_default_str();
+  c->add_option("--map", a->map, "--mode localize: the known map, the landmarks.csv of a slam or map run");
   c->add_option("--features", a->features, "Landmarks in the state at most")->check(CLI::Range(1, 2000))->capture_default_str();
   c->add_option("--frames", a->frames, "Run only the first N frames")->check(CLI::PositiveNumber);
   c->add_option("--drop-after", a->drop_after, "Frames without a fused measurement before a landmark leaves the state")
