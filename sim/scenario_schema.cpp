@@ -555,6 +555,11 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
     v->number("max_depth", o.max_depth, above(0));
     v->number("max_vertical_px", o.max_vertical_px, above(0));
     v->boolean("first_estimate_jacobians", o.first_estimate_jacobians);
+    v->integer("update_iterations", o.update_iterations, 1, Need::Optional, 50);
+    using L = slam::VislamLandmarks;
+    v->choice<L>("landmarks", o.landmarks, {{"xyz", L::Xyz}, {"anchored_inverse_depth", L::AnchoredInverseDepth}});
+    using TI = slam::VislamTwistIntegration;
+    v->choice<TI>("twist_integration", o.twist_integration, {{"hold", TI::Hold}, {"trapezoid", TI::Trapezoid}});
     using F = slam::VislamErrorForm;
     v->choice<F>("error_form", o.error_form, {{"body", F::Body}, {"invariant", F::Invariant}});
     if (auto w = v->section("process_noise")) {

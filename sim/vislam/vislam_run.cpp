@@ -270,6 +270,9 @@ void writeVislamDirectory(const VislamDataset& data, const VislamRunResult& r, c
                   {"max_depth", o.max_depth},
                   {"max_vertical_px", o.max_vertical_px},
                   {"first_estimate_jacobians", o.first_estimate_jacobians},
+                  {"update_iterations", o.update_iterations},
+                  {"landmarks", slam::vislamLandmarksName(o.landmarks)},
+                  {"twist_integration", slam::vislamTwistIntegrationName(o.twist_integration)},
                   {"error_form", slam::vislamErrorFormName(o.error_form)},
                   {"W_diagonal", {o.W(0, 0), o.W(1, 1), o.W(2, 2), o.W(3, 3), o.W(4, 4), o.W(5, 5)}}};
   j["rejected"] = {{"non_positive_disparity", r.rejected.non_positive_disparity},

@@ -124,4 +124,73 @@ Vec3 stereoTriangulate(const StereoRig& rig, const SE3& T_wi, const Vec4& z, Mat
   return m_w;
 }
 
+Vec3 anchoredFromStereo(const StereoRig& rig, const Vec4& z, Mat34* J_psi_z) {
+  const double k = 1.0 / (rig.fx * rig.b);
+  if (J_psi_z) {
+    *J_psi_z << 1.0 / rig.fx, 0, 0, 0,  //
+        0, 0.5 / rig.fy, 0, 0.5 / rig.fy,  //
+        k, 0, -k, 0;
+  }
+  return Vec3((z(0) - rig.cx) / rig.fx, (0.5 * (z(1) + z(3)) - rig.cy) / rig.fy, (z(0) - z(2)) * k);
+}
+
+Vec3 anchoredPoint(const SE3& T_wa, const Vec3& psi, Mat36* J_m_A, Mat3* J_m_psi) {
+  const double r = 1.0 / psi(2);
+  const Vec3 m = T_wa.t + T_wa.R * Vec3(psi(0) * r, psi(1) * r, r);
+  if (J_m_A) *J_m_A << Mat3::Identity(), -hat(m);  // exp(xi^) m = m + rho_xi + phi x m
+  if (J_m_psi) {
+    Mat3 J;
+    J << r, 0, -psi(0) * r * r,  //
+        0, r, -psi(1) * r * r,     //
+        0, 0, -r * r;
+    *J_m_psi = T_wa.R * J;
+  }
+  return m;
+}
+
+Vec3 anchoredCameraRay(const StereoRig& rig, const SE3& T_wi, const SE3& T_wa, const Vec3& psi) {
+  const SE3 T_wc = compose(T_wi, rig.T_imu_cam);
+  return T_wc.R.transpose() * (T_wa.R * Vec3(psi(0), psi(1), 1.0) + psi(2) * (T_wa.t - T_wc.t));
+}
+
+Vec4 stereoProjectAnchored(const StereoRig& rig, const SE3& T_wi, const SE3& T_wa, const Vec3& psi, Mat46* J_z_T,
+                           Mat46* J_z_A, Mat43* J_z_psi) {
+  const SE3 T_wc = compose(T_wi, rig.T_imu_cam);
+  const Vec3 mbar(psi(0), psi(1), 1.0);
+  const double rho = psi(2);
+  const Vec3 x = T_wc.R.transpose() * (T_wa.R * mbar + rho * (T_wa.t - T_wc.t));  // rho p_c
+  const double X = x(0), Y = x(1), Z = x(2), iz = 1.0 / Z;
+  Vec4 z;
+  z << rig.fx * X * iz + rig.cx, rig.fy * Y * iz + rig.cy, rig.fx * (X - rho * rig.b) * iz + rig.cx,
+      rig.fy * Y * iz + rig.cy;
+  if (J_z_T || J_z_A || J_z_psi) {
+    // d z / d [X Y Z rho]; vR = vL.
+    Eigen::Matrix<double, 4, 4> G;
+    G << rig.fx * iz, 0, -rig.fx * X * iz * iz, 0,  //
+        0, rig.fy * iz, -rig.fy * Y * iz * iz, 0,       //
+        rig.fx * iz, 0, -rig.fx * (X - rho * rig.b) * iz * iz, -rig.fx * rig.b * iz,  //
+        0, rig.fy * iz, -rig.fy * Y * iz * iz, 0;
+    const Mat43 Gx = G.leftCols<3>();
+    if (J_z_T || J_z_A) {
+      // x = R_wc^T (w - rho t_wc) with w = R_wa mbar + rho t_wa. Under the left errors
+      // T_wa <- exp(xi_A^) T_wa and T_wc <- exp(xi_T^) T_wc (T_wc = T_wi T_ic carries T_wi's left
+      // error unchanged) x moves by R_wc^T [rho I, -[w]x] (xi_A - xi_T) to first order.
+      const Vec3 w = T_wa.R * mbar + rho * T_wa.t;
+      Mat36 D;
+      D << rho * Mat3::Identity(), -hat(w);
+      const Mat46 JA = Gx * T_wc.R.transpose() * D;
+      if (J_z_A) *J_z_A = JA;
+      if (J_z_T) *J_z_T = -JA;
+    }
+    if (J_z_psi) {
+      Mat3 Dx;
+      Dx << T_wc.R.transpose() * T_wa.R.col(0), T_wc.R.transpose() * T_wa.R.col(1),
+          T_wc.R.transpose() * (T_wa.t - T_wc.t);
+      *J_z_psi = Gx * Dx;
+      J_z_psi->col(2) += G.col(3);
+    }
+  }
+  return z;
+}
+
 }  // namespace slam

@@ -77,4 +77,28 @@ Vec3 cameraPoint(const StereoRig& rig, const SE3& T_wi, const Vec3& m_w);
 Vec3 stereoTriangulate(const StereoRig& rig, const SE3& T_wi, const Vec4& z, Mat34* J_m_z = nullptr,
                        Mat36* J_m_T = nullptr);
 
+// Anchored inverse depth (docs/vislam.md, "Anchored inverse-depth landmarks"): a point is
+// psi = [alpha, beta, rho] in the frame of an anchor camera pose T_wa (camera to world), the
+// point p_a = [alpha, beta, 1] / rho. Scaled by rho, its position relative to a camera stays
+// finite as rho -> 0 (a point at infinity), and one stereo observation from the anchor gives psi
+// linearly in the pixels. The poses' errors are the left (world-frame) ones, T_true = exp(xi^) T.
+
+/// psi of the stereo pixels z = [uL vL uR vR] seen from the anchor camera itself:
+/// alpha = (uL - cx) / fx, beta = ((vL + vR) / 2 - cy) / fy, rho = (uL - uR) / (fx b). Linear.
+Vec3 anchoredFromStereo(const StereoRig& rig, const Vec4& z, Mat34* J_psi_z = nullptr);
+
+/// The world point T_wa ([alpha, beta, 1] / rho). Precondition rho != 0.
+/// J_m_A (3x6, left perturbation of T_wa), J_m_psi (3x3).
+Vec3 anchoredPoint(const SE3& T_wa, const Vec3& psi, Mat36* J_m_A = nullptr, Mat3* J_m_psi = nullptr);
+
+/// rho times the point in the left camera of the IMU pose T_wi: R_cw (R_wa [alpha, beta, 1] +
+/// rho (t_wa - t_wc)). Its z > 0 means in front of the camera, also for rho <= 0.
+Vec3 anchoredCameraRay(const StereoRig& rig, const SE3& T_wi, const SE3& T_wa, const Vec3& psi);
+
+/// Stereo pixels of the anchored point psi from the IMU pose T_wi. Precondition: in front of
+/// the camera (anchoredCameraRay(...).z() > 0). J_z_T and J_z_A (4x6): left perturbations of T_wi
+/// and T_wa (J_z_T = -J_z_A: moving both by one transform changes nothing); J_z_psi (4x3).
+Vec4 stereoProjectAnchored(const StereoRig& rig, const SE3& T_wi, const SE3& T_wa, const Vec3& psi,
+                           Mat46* J_z_T = nullptr, Mat46* J_z_A = nullptr, Mat43* J_z_psi = nullptr);
+
 }  // namespace slam

@@ -49,6 +49,22 @@ const char* vislamErrorFormName(VislamErrorForm f) {
   return "?";
 }
 
+const char* vislamLandmarksName(VislamLandmarks l) {
+  switch (l) {
+    case VislamLandmarks::Xyz: return "xyz";
+    case VislamLandmarks::AnchoredInverseDepth: return "anchored_inverse_depth";
+  }
+  return "?";
+}
+
+const char* vislamTwistIntegrationName(VislamTwistIntegration t) {
+  switch (t) {
+    case VislamTwistIntegration::Hold: return "hold";
+    case VislamTwistIntegration::Trapezoid: return "trapezoid";
+  }
+  return "?";
+}
+
 Mat6 VislamOptions::defaultW() {
   const double delta = 0.1, sv = 0.05, sw = 0.005;
   Vec6 d;
@@ -78,6 +94,12 @@ std::string validateVislamOptions(const VislamOptions& o) {
     os << "converged_ratio must be > 0, got " << o.converged_ratio;
   } else if (o.full_psd_check_every < 0) {
     os << "full_psd_check_every must be >= 0, got " << o.full_psd_check_every;
+  } else if (o.update_iterations < 1 || o.update_iterations > 50) {
+    os << "update_iterations must be in [1, 50], got " << o.update_iterations;
+  } else if (!(o.iteration_tolerance >= 0.0)) {
+    os << "iteration_tolerance must be >= 0, got " << o.iteration_tolerance;
+  } else if (o.landmarks == VislamLandmarks::AnchoredInverseDepth && o.error_form != VislamErrorForm::Invariant) {
+    os << "landmarks anchored_inverse_depth needs error_form invariant (its anchors' errors are world-frame)";
   }
   return os.str();
 }
@@ -93,9 +115,13 @@ void VislamRejections::add(const VislamRejections& o) {
 struct VislamEkf::Observation {
   int id = -1;
   int slot = -1;  // index in slots_; -1: a known-map landmark (not in the state)
+  int anchor = -1;  // index in anchors_ of an anchored landmark; -1: XYZ or known
+  Vec4 z;         // the measured [uL vL uR vR]
+  double sigma = 1.0;  // its pixel sd
   Vec3 nu;        // reduced innovation A (z - h)
   Mat36 H_T;      // w.r.t. the pose perturbation
-  Mat33 H_m;      // w.r.t. the landmark
+  Mat33 H_m;      // w.r.t. the landmark (XYZ, or psi when anchored)
+  Mat36 H_A = Mat36::Zero();  // anchored: w.r.t. the anchor's left error
   Mat33 R;        // reduced measurement noise (plus a known landmark's own uncertainty)
   Eigen::Vector2d pixel;  // left pixel, for the new-landmark grid
 };
@@ -139,8 +165,14 @@ bool VislamEkf::process(const SensorEvent& event) {
   switch (event.kind()) {
     case SensorKind::BodyVelocity: {
       const auto& bv = std::get<BodyVelocity>(event.data);
-      predictTo(bv.t);  // the previous sample holds up to this one
-      u_ << bv.v_b, bv.w_b;
+      Vec6 u;
+      u << bv.v_b, bv.w_b;
+      if (options_.twist_integration == VislamTwistIntegration::Trapezoid && have_u_)
+        predictTo(bv.t, 0.5 * (u_ + u));  // the interval since the last sample (or frame)
+      else
+        predictTo(bv.t);  // the previous sample holds up to this one
+      u_ = u;
+      have_u_ = true;
       return true;
     }
     case SensorKind::Stereo:
@@ -155,14 +187,16 @@ bool VislamEkf::process(const SensorEvent& event) {
   }
 }
 
-void VislamEkf::predictTo(double t) {
+void VislamEkf::predictTo(double t) { predictTo(t, u_); }
+
+void VislamEkf::predictTo(double t, const Vec6& u) {
   if (diverged() || !(t > t_)) return;
   const double tau = t - t_;
   t_ = t;
   Mat6 F;
-  T_wi_ = predictImuPose(T_wi_, u_, tau, &F);
+  T_wi_ = predictImuPose(T_wi_, u, tau, &F);
   if (options_.mode == VislamMode::Map) return;  // the pose is taken as known: no covariance
-  const Mat6 Jr = se3RightJacobian(tau * u_);
+  const Mat6 Jr = se3RightJacobian(tau * u);
   auto P = P_.topLeftCorner(n_, n_);
   if (invariant()) {
     // exp(xi^) T exp(tau u^) exp((tau Jr du)^) = exp((xi + Ad(T') tau Jr du)^) T': F = I, the
@@ -194,6 +228,7 @@ void VislamEkf::processFrame(const StereoFrame& frame) {
   report_.measured = static_cast<int>(frame.features.size());
   lin_ = VislamLinearisation{};
   lin_.F = F_since_frame_;
+  anchor_of_frame_ = -1;
   flushNoise();
   F_since_frame_.setIdentity();
   const int k_frame = frames_++;
@@ -204,10 +239,7 @@ void VislamEkf::processFrame(const StereoFrame& frame) {
     innovation_health_.addFrame(k_frame, 0.0, 0, 0, 0);
     return;
   }
-  const bool pose_estimated = options_.mode != VislamMode::Map;
   const bool maps = options_.mode == VislamMode::Map || options_.mode == VislamMode::Slam;
-  const Mat34 A = reductionA();
-  const auto P = P_.topLeftCorner(n_, n_);
   std::vector<Observation> obs;
   std::vector<int> candidates;  // indices in frame.features
   std::vector<Eigen::Vector2d> occupied;  // left pixels of measured landmarks in the state
@@ -242,42 +274,19 @@ void VislamEkf::processFrame(const StereoFrame& frame) {
     o.pixel = f.z.head<2>();
     occupied.push_back(o.pixel);
     o.slot = slot_it != slot_of_.end() ? slot_it->second : -1;
-    const Vec3 m_w = o.slot >= 0 ? slots_[o.slot].m_w : known_it->second.m_w;
-    if (!(cameraPoint(rig_, T_wi_, m_w).z() > 1e-9)) {
+    const Slot* slot = o.slot >= 0 ? &slots_[static_cast<std::size_t>(o.slot)] : nullptr;
+    o.anchor = slot ? slot->anchor : -1;
+    const Vec3 m_w = slot ? slot->m_w : known_it->second.m_w;
+    const SE3 T_wa = o.anchor >= 0 ? anchors_[static_cast<std::size_t>(o.anchor)].T_wa : SE3{};
+    const double depth = o.anchor >= 0 ? anchoredCameraRay(rig_, T_wi_, T_wa, slot->psi).z() : cameraPoint(rig_, T_wi_, m_w).z();
+    if (!(depth > 1e-9)) {
       ++rej.behind_camera;
       continue;
     }
-    Mat46 J_z_T;
-    Mat43 J_z_m;
-    const bool fej = !invariant() && options_.first_estimate_jacobians && o.slot >= 0 &&
-                     cameraPoint(rig_, T_wi_, slots_[o.slot].m_first).z() > 1e-9;
-    const Vec4 h = stereoProject(rig_, T_wi_, m_w, fej ? nullptr : &J_z_T, fej ? nullptr : &J_z_m);
-    if (fej) stereoProject(rig_, T_wi_, slots_[o.slot].m_first, &J_z_T, &J_z_m);
-    o.nu = A * (f.z - h);
-    o.H_m = A * J_z_m;
-    if (!pose_estimated) {
-      o.H_T.setZero();
-    } else if (!invariant()) {
-      o.H_T = A * J_z_T;
-    } else if (o.slot >= 0) {
-      // q_i = R^T (m - p): with p_true = Exp(phi) p + rho and m_true = Exp(phi) m + dm (first
-      // order) the rotation cancels, q_i_true = q_i + R^T (dm - rho): H_T = [-H_m, 0].
-      o.H_T << -o.H_m, Mat33::Zero();
-    } else {
-      // A known landmark does not move with the error: the right-perturbation Jacobian of the
-      // world-frame error, xi_right = Ad(T^-1) xi.
-      o.H_T = A * J_z_T * se3Adjoint(inverse(T_wi_));
-    }
-    const double s2 = f.sigma * f.sigma;
-    o.R = Vec3(s2, 0.5 * s2, s2).asDiagonal();
-    if (o.slot < 0) o.R += o.H_m * known_it->second.P * o.H_m.transpose();
-    // The measurement's own innovation covariance, from the pose and its landmark block.
-    Mat33 S = o.H_T * P.topLeftCorner<6, 6>() * o.H_T.transpose() + o.R;
-    if (o.slot >= 0) {
-      const int off = offsetOf(o.slot);
-      const Mat33 cross = o.H_T * P.block<6, 3>(0, off) * o.H_m.transpose();
-      S += cross + cross.transpose() + o.H_m * P.block<3, 3>(off, off) * o.H_m.transpose();
-    }
+    o.z = f.z;
+    o.sigma = f.sigma;
+    linearise(o, T_wi_, m_w, T_wa, slot ? slot->psi : Vec3::Zero());
+    const Mat33 S = innovationCovariance(o);
     Eigen::LLT<Mat33> llt(0.5 * (S + S.transpose()));
     const double chi2 = llt.info() == Eigen::Success ? o.nu.dot(llt.solve(o.nu)) : INFINITY;
     if (gate_ > 0.0 && !(chi2 <= gate_)) {
@@ -287,7 +296,7 @@ void VislamEkf::processFrame(const StereoFrame& frame) {
     obs.push_back(o);
   }
   fuse(obs);
-  for (const Observation& o : obs) lin_.rows.push_back({o.id, o.slot >= 0, o.H_T, o.H_m});
+  for (const Observation& o : obs) lin_.rows.push_back({o.id, o.slot >= 0, o.H_T, o.H_m, o.anchor >= 0, o.H_A});
   if (!diverged()) {
     for (const Observation& o : obs)
       if (o.slot >= 0) slots_[o.slot].last_fused = k_frame;
@@ -301,78 +310,200 @@ void VislamEkf::processFrame(const StereoFrame& frame) {
   innovation_health_.addFrame(k_frame, report_.nis, report_.nis_dof, measured_known, rej.gated);
 }
 
+void VislamEkf::linearise(Observation& o, const SE3& T, const Vec3& m_w, const SE3& T_wa, const Vec3& psi) const {
+  const Mat34 A = reductionA();
+  const bool pose_estimated = options_.mode != VislamMode::Map;
+  const double s2 = o.sigma * o.sigma;
+  if (o.anchor >= 0) {
+    Mat46 J_z_T, J_z_A;
+    Mat43 J_z_psi;
+    const Vec4 h = stereoProjectAnchored(rig_, T, T_wa, psi, &J_z_T, &J_z_A, &J_z_psi);
+    o.nu = A * (o.z - h);
+    o.H_m = A * J_z_psi;
+    // Map mode: poses (and so anchors) are given, without error.
+    o.H_A = pose_estimated ? Mat36(A * J_z_A) : Mat36::Zero();
+    o.H_T = pose_estimated ? Mat36(A * J_z_T) : Mat36::Zero();
+    o.R = Vec3(s2, 0.5 * s2, s2).asDiagonal();
+    return;
+  }
+  Mat46 J_z_T;
+  Mat43 J_z_m;
+  const bool fej = !invariant() && options_.first_estimate_jacobians && o.slot >= 0 &&
+                   cameraPoint(rig_, T, slots_[static_cast<std::size_t>(o.slot)].m_first).z() > 1e-9;
+  const Vec4 h = stereoProject(rig_, T, m_w, fej ? nullptr : &J_z_T, fej ? nullptr : &J_z_m);
+  if (fej) stereoProject(rig_, T, slots_[static_cast<std::size_t>(o.slot)].m_first, &J_z_T, &J_z_m);
+  o.nu = A * (o.z - h);
+  o.H_m = A * J_z_m;
+  if (!pose_estimated) {
+    o.H_T.setZero();
+  } else if (!invariant()) {
+    o.H_T = A * J_z_T;
+  } else if (o.slot >= 0) {
+    // q_i = R^T (m - p): with p_true = Exp(phi) p + rho and m_true = Exp(phi) m + dm (first
+    // order) the rotation cancels, q_i_true = q_i + R^T (dm - rho): H_T = [-H_m, 0].
+    o.H_T << -o.H_m, Mat33::Zero();
+  } else {
+    // A known landmark does not move with the error: the right-perturbation Jacobian of the
+    // world-frame error, xi_right = Ad(T^-1) xi.
+    o.H_T = A * J_z_T * se3Adjoint(inverse(T));
+  }
+  o.R = Vec3(s2, 0.5 * s2, s2).asDiagonal();
+  if (o.slot < 0) o.R += o.H_m * known_.at(o.id).P * o.H_m.transpose();
+}
+
+Mat3 VislamEkf::innovationCovariance(const Observation& o) const {
+  // The blocks this measurement touches: pose, its anchor (if any), its landmark (if in the state).
+  struct Piece {
+    int off, size;
+    Eigen::Matrix<double, 3, 6> H;
+  };
+  Piece pieces[3];
+  int n = 0;
+  pieces[n++] = Piece{0, 6, o.H_T};
+  if (o.anchor >= 0) pieces[n++] = Piece{anchors_[static_cast<std::size_t>(o.anchor)].off, 6, o.H_A};
+  if (o.slot >= 0) {
+    Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
+    H.leftCols<3>() = o.H_m;
+    pieces[n++] = Piece{offsetOf(o.slot), 3, H};
+  }
+  Mat3 S = o.R;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      S.noalias() += pieces[a].H.leftCols(pieces[a].size) *
+                     P_.block(pieces[a].off, pieces[b].off, pieces[a].size, pieces[b].size) *
+                     pieces[b].H.leftCols(pieces[b].size).transpose();
+  return S;
+}
+
+SE3 VislamEkf::correctedPose(const Eigen::VectorXd& dx) const {
+  if (options_.mode == VislamMode::Map) return T_wi_;
+  const Vec6 dxi = dx.head<6>();
+  return invariant() ? compose(se3Exp(dxi), T_wi_) : liePlus(T_wi_, dxi);
+}
+
+Vec3 VislamEkf::correctedPsi(int slot, const Eigen::VectorXd& dx) const {
+  return slots_[static_cast<std::size_t>(slot)].psi + dx.segment<3>(offsetOf(slot));
+}
+
+SE3 VislamEkf::correctedAnchor(int anchor, const Eigen::VectorXd& dx) const {
+  const Anchor& a = anchors_[static_cast<std::size_t>(anchor)];
+  if (options_.mode == VislamMode::Map) return a.T_wa;
+  return compose(se3Exp(Vec6(dx.segment<6>(a.off))), a.T_wa);
+}
+
+Vec3 VislamEkf::correctedLandmark(int slot, const Eigen::VectorXd& dx) const {
+  const Slot& sl = slots_[static_cast<std::size_t>(slot)];
+  if (sl.anchor >= 0) return anchoredPoint(correctedAnchor(sl.anchor, dx), correctedPsi(slot, dx));
+  const Vec3& m = sl.m_w;
+  const Vec3 dm = dx.segment<3>(offsetOf(slot));
+  if (!invariant()) return m + dm;
+  // The group exponential of SE_{1+N}(3): m <- Exp(dphi) m + Jl(dphi) dm.
+  const Vec3 dphi = options_.mode == VislamMode::Map ? Vec3::Zero() : Vec3(dx.segment<3>(3));
+  return so3Exp(dphi) * m + so3LeftJacobian(dphi) * dm;
+}
+
 void VislamEkf::fuse(std::vector<Observation>& obs) {
   if (obs.empty()) return;
   const bool pose_estimated = options_.mode != VislamMode::Map;
   const int m = static_cast<int>(obs.size());
   const int M = 3 * m;
   auto P = P_.topLeftCorner(n_, n_);
-  // P H^T column block by column block: the pose columns and one landmark's, O(n m).
-  Eigen::MatrixXd PHt(n_, M);
-  for (int k = 0; k < m; ++k) {
-    const Observation& o = obs[static_cast<std::size_t>(k)];
-    auto col = PHt.middleCols<3>(3 * k);
-    if (pose_estimated)
-      col.noalias() = P.leftCols<6>() * o.H_T.transpose();
-    else
-      col.setZero();
-    if (o.slot >= 0) col.noalias() += P.middleCols<3>(offsetOf(o.slot)) * o.H_m.transpose();
+  Eigen::MatrixXd PHt(n_, M), S(M, M), Bt;
+  Eigen::VectorXd nu(M), w, dx = Eigen::VectorXd::Zero(n_);
+  // Gauss-Newton on the frame's measurements (the iterated EKF): iteration i linearises at the
+  // prior moved by dx_i and takes dx_{i+1} = K_i (nu_i + H_i dx_i), K_i = P H_i^T S_i^-1 with the
+  // prior P; the last K_i and H_i update P. One iteration is the EKF.
+  for (int it = 0; it < options_.update_iterations; ++it) {
+    if (it > 0) {
+      const SE3 T = correctedPose(dx);
+      for (Observation& o : obs) {
+        if (o.anchor >= 0)
+          linearise(o, T, Vec3::Zero(), correctedAnchor(o.anchor, dx), correctedPsi(o.slot, dx));
+        else
+          linearise(o, T, o.slot >= 0 ? correctedLandmark(o.slot, dx) : known_.at(o.id).m_w, SE3{}, Vec3::Zero());
+      }
+    }
+    // P H^T column block by column block: the pose columns and one landmark's, O(n m).
+    for (int k = 0; k < m; ++k) {
+      const Observation& o = obs[static_cast<std::size_t>(k)];
+      auto col = PHt.middleCols<3>(3 * k);
+      if (pose_estimated)
+        col.noalias() = P.leftCols<6>() * o.H_T.transpose();
+      else
+        col.setZero();
+      if (o.slot >= 0) col.noalias() += P.middleCols<3>(offsetOf(o.slot)) * o.H_m.transpose();
+      if (o.anchor >= 0 && pose_estimated)
+        col.noalias() += P.middleCols<6>(anchors_[static_cast<std::size_t>(o.anchor)].off) * o.H_A.transpose();
+    }
+    // S = H (P H^T) + R, reading only the rows of each measurement's blocks, O(m^2); the
+    // innovation of the linearisation about the iterate, nu_i + H_i dx_i.
+    for (int k = 0; k < m; ++k) {
+      const Observation& o = obs[static_cast<std::size_t>(k)];
+      auto rows = S.middleRows<3>(3 * k);
+      Vec3 nu_k = o.nu;
+      if (pose_estimated) {
+        rows.noalias() = o.H_T * PHt.topRows<6>();
+        if (it > 0) nu_k.noalias() += o.H_T * dx.head<6>();
+      } else {
+        rows.setZero();
+      }
+      if (o.slot >= 0) {
+        rows.noalias() += o.H_m * PHt.middleRows<3>(offsetOf(o.slot));
+        if (it > 0) nu_k.noalias() += o.H_m * dx.segment<3>(offsetOf(o.slot));
+      }
+      if (o.anchor >= 0 && pose_estimated) {
+        const int a_off = anchors_[static_cast<std::size_t>(o.anchor)].off;
+        rows.noalias() += o.H_A * PHt.middleRows<6>(a_off);
+        if (it > 0) nu_k.noalias() += o.H_A * dx.segment<6>(a_off);
+      }
+      S.block<3, 3>(3 * k, 3 * k) += o.R;
+      nu.segment<3>(3 * k) = nu_k;
+    }
+    S = 0.5 * (S + S.transpose()).eval();
+    Eigen::LLT<Eigen::MatrixXd> llt(S);
+    if (llt.info() != Eigen::Success) {
+      divergence_ = "frame " + std::to_string(report_.frame) + ": innovation covariance of " + std::to_string(m) +
+                    " measurements not positive definite";
+      obs.clear();
+      return;
+    }
+    // S = L L^T, B = P H^T L^-T: the correction B (L^-1 nu), the posterior P - B B^T.
+    Bt = PHt.transpose();
+    llt.matrixL().solveInPlace(Bt);
+    w = nu;
+    llt.matrixL().solveInPlace(w);
+    if (it == 0) {  // the NIS of the prior linearisation
+      report_.nis = w.squaredNorm();
+      report_.nis_dof = M;
+    }
+    Eigen::VectorXd next(n_);
+    next.noalias() = Bt.transpose() * w;
+    const double step = (next - dx).cwiseAbs().maxCoeff();
+    dx = next;
+    report_.iterations = it + 1;
+    if (!(step > options_.iteration_tolerance)) break;
   }
-  // S = H (P H^T) + R, reading only the rows of each measurement's blocks, O(m^2).
-  Eigen::MatrixXd S(M, M);
-  Eigen::VectorXd nu(M);
-  for (int k = 0; k < m; ++k) {
-    const Observation& o = obs[static_cast<std::size_t>(k)];
-    auto rows = S.middleRows<3>(3 * k);
-    if (pose_estimated)
-      rows.noalias() = o.H_T * PHt.topRows<6>();
-    else
-      rows.setZero();
-    if (o.slot >= 0) rows.noalias() += o.H_m * PHt.middleRows<3>(offsetOf(o.slot));
-    S.block<3, 3>(3 * k, 3 * k) += o.R;
-    nu.segment<3>(3 * k) = o.nu;
-  }
-  S = 0.5 * (S + S.transpose()).eval();
-  Eigen::LLT<Eigen::MatrixXd> llt(S);
-  if (llt.info() != Eigen::Success) {
-    divergence_ = "frame " + std::to_string(report_.frame) + ": innovation covariance of " + std::to_string(m) +
-                  " measurements not positive definite";
-    obs.clear();
-    return;
-  }
-  // S = L L^T, B = P H^T L^-T: the correction B (L^-1 nu), the posterior P - B B^T.
-  Eigen::MatrixXd Bt = PHt.transpose();
-  llt.matrixL().solveInPlace(Bt);
-  Eigen::VectorXd w = nu;
-  llt.matrixL().solveInPlace(w);
-  report_.nis = w.squaredNorm();
-  report_.nis_dof = M;
-  Eigen::VectorXd dx(n_);
-  dx.noalias() = Bt.transpose() * w;
   P.selfadjointView<Eigen::Lower>().rankUpdate(Bt.transpose(), -1.0);
   P.triangularView<Eigen::StrictlyUpper>() = P.transpose();
-  if (invariant()) {
-    // The group exponential of SE_{1+N}(3): T <- exp(dxi^) T, m <- Exp(dphi) m + Jl(dphi) dm.
-    const Vec6 dxi = pose_estimated ? Vec6(dx.head<6>()) : Vec6::Zero();
-    const Mat3 dR = so3Exp(dxi.tail<3>());
-    const Mat3 Jl = so3LeftJacobian(dxi.tail<3>());
-    for (std::size_t k = 0; k < slots_.size(); ++k)
-      slots_[k].m_w = dR * slots_[k].m_w + Jl * dx.segment<3>(offsetOf(static_cast<int>(k)));
-    if (pose_estimated) T_wi_ = compose(se3Exp(dxi), T_wi_);
-    return;
-  }
-  for (std::size_t k = 0; k < slots_.size(); ++k) slots_[k].m_w += dx.segment<3>(offsetOf(static_cast<int>(k)));
-  if (pose_estimated) {
-    const Vec6 dxi = dx.head<6>();
-    T_wi_ = liePlus(T_wi_, dxi);
-    if (options_.reset_covariance) {
-      // The error about the corrected pose is Jr_SE3(dxi) times the error about the prior one.
-      const Mat6 G = se3RightJacobian(dxi);
-      lin_.G = G;
-      P.topRows<6>() = (G * P.topRows<6>()).eval();
-      P.leftCols<6>() = (P.leftCols<6>() * G.transpose()).eval();
+  const SE3 T_new = correctedPose(dx);
+  for (std::size_t k = 0; k < slots_.size(); ++k) {
+    Slot& sl = slots_[k];
+    if (sl.anchor >= 0) {
+      sl.psi = correctedPsi(static_cast<int>(k), dx);
+      continue;
     }
+    sl.m_w = correctedLandmark(static_cast<int>(k), dx);
   }
+  for (std::size_t j = 0; j < anchors_.size(); ++j) anchors_[j].T_wa = correctedAnchor(static_cast<int>(j), dx);
+  for (Slot& sl : slots_)
+    if (sl.anchor >= 0 && sl.psi(2) != 0.0) sl.m_w = anchoredPoint(anchors_[static_cast<std::size_t>(sl.anchor)].T_wa, sl.psi);
+  T_wi_ = T_new;
+  if (invariant() || !pose_estimated || !options_.reset_covariance) return;
+  // The error about the corrected pose is Jr_SE3(dxi) times the error about the prior one.
+  const Mat6 G = se3RightJacobian(Vec6(dx.head<6>()));
+  lin_.G = G;
+  P.topRows<6>() = (G * P.topRows<6>()).eval();
+  P.leftCols<6>() = (P.leftCols<6>() * G.transpose()).eval();
 }
 
 LandmarkEstimate VislamEkf::estimateOf(int id, const Vec3& m_w, const Mat3& Pm, int first_frame) const {
@@ -401,6 +532,7 @@ void VislamEkf::removeSlot(int k) {
     P_.block(off, 0, 3, n_) = P_.block(lo, 0, 3, n_);
     P_.block(0, off, n_, 3) = P_.block(0, lo, n_, 3);
     slots_[static_cast<std::size_t>(k)] = slots_[static_cast<std::size_t>(last)];
+    slots_[static_cast<std::size_t>(k)].off = off;
     slot_of_[slots_[static_cast<std::size_t>(k)].id] = k;
   }
   slots_.pop_back();
@@ -410,12 +542,85 @@ void VislamEkf::removeSlot(int k) {
 }
 
 void VislamEkf::dropStale(int frame) {
+  if (anchored()) {
+    std::vector<int> stale;
+    for (int k = 0; k < static_cast<int>(slots_.size()); ++k)
+      if (frame - slots_[static_cast<std::size_t>(k)].last_fused >= options_.drop_after_frames) stale.push_back(k);
+    report_.dropped += static_cast<int>(stale.size());
+    if (!stale.empty()) compact(stale);
+    return;
+  }
   for (int k = static_cast<int>(slots_.size()) - 1; k >= 0; --k) {
     if (frame - slots_[static_cast<std::size_t>(k)].last_fused >= options_.drop_after_frames) {
       removeSlot(k);
       ++report_.dropped;
     }
   }
+}
+
+int VislamEkf::appendBlock(int size) {
+  const int off = n_;
+  if (n_ + size > P_.rows()) {
+    const Eigen::Index cap = std::max<Eigen::Index>(n_ + size, P_.rows() + P_.rows() / 2);
+    Eigen::MatrixXd grown = Eigen::MatrixXd::Zero(cap, cap);
+    grown.topLeftCorner(n_, n_) = P_.topLeftCorner(n_, n_);
+    P_.swap(grown);
+  }
+  P_.block(off, 0, size, n_ + size).setZero();
+  P_.block(0, off, n_ + size, size).setZero();
+  n_ += size;
+  return off;
+}
+
+void VislamEkf::compact(const std::vector<int>& slots) {
+  std::vector<char> drop_slot(slots_.size(), 0);
+  for (int k : slots) {
+    const Slot& sl = slots_[static_cast<std::size_t>(k)];
+    drop_slot[static_cast<std::size_t>(k)] = 1;
+    const bool finite = sl.anchor < 0 || sl.psi(2) > 0.0;
+    left_state_[sl.id] = estimateOf(sl.id, sl.m_w, finite ? landmarkCovariance(k, P_) : Mat3::Zero(), sl.first_frame);
+    if (!finite) left_state_[sl.id].euclidean = left_state_[sl.id].converged = false;
+    if (sl.anchor >= 0) --anchors_[static_cast<std::size_t>(sl.anchor)].users;
+  }
+  // Rows kept, in their order: the pose, the anchors with landmarks, the landmarks kept.
+  std::vector<char> drop_row(static_cast<std::size_t>(n_), 0);
+  for (std::size_t k = 0; k < slots_.size(); ++k)
+    if (drop_slot[k]) std::fill_n(drop_row.begin() + slots_[k].off, 3, 1);
+  for (const Anchor& a : anchors_)
+    if (a.users == 0) std::fill_n(drop_row.begin() + a.off, 6, 1);
+  std::vector<int> keep, new_row(static_cast<std::size_t>(n_), -1);
+  for (int i = 0; i < n_; ++i)
+    if (!drop_row[static_cast<std::size_t>(i)]) {
+      new_row[static_cast<std::size_t>(i)] = static_cast<int>(keep.size());
+      keep.push_back(i);
+    }
+  const int n = static_cast<int>(keep.size());
+  const Eigen::MatrixXd kept = P_(keep, keep);
+  P_.topLeftCorner(n_, n_).setZero();
+  P_.topLeftCorner(n, n) = kept;
+  n_ = n;
+  std::vector<int> new_anchor(anchors_.size(), -1);
+  std::vector<Anchor> anchors;
+  for (std::size_t j = 0; j < anchors_.size(); ++j) {
+    if (anchors_[j].users == 0) continue;
+    Anchor a = anchors_[j];
+    a.off = new_row[static_cast<std::size_t>(a.off)];
+    new_anchor[j] = static_cast<int>(anchors.size());
+    anchors.push_back(a);
+  }
+  if (anchor_of_frame_ >= 0) anchor_of_frame_ = new_anchor[static_cast<std::size_t>(anchor_of_frame_)];
+  anchors_ = std::move(anchors);
+  std::vector<Slot> kept_slots;
+  slot_of_.clear();
+  for (std::size_t k = 0; k < slots_.size(); ++k) {
+    if (drop_slot[k]) continue;
+    Slot sl = slots_[k];
+    sl.off = new_row[static_cast<std::size_t>(sl.off)];
+    if (sl.anchor >= 0) sl.anchor = new_anchor[static_cast<std::size_t>(sl.anchor)];
+    slot_of_[sl.id] = static_cast<int>(kept_slots.size());
+    kept_slots.push_back(sl);
+  }
+  slots_ = std::move(kept_slots);
 }
 
 void VislamEkf::addLandmarks(const StereoFrame& frame, const std::vector<int>& candidates,
@@ -454,6 +659,41 @@ void VislamEkf::addLandmarks(const StereoFrame& frame, const std::vector<int>& c
 }
 
 void VislamEkf::addLandmark(const StereoFeature& f, int frame) {
+  if (anchored()) {
+    if (anchor_of_frame_ < 0) {
+      // Clone the camera pose: A = T_wi T_ic has T_wi's left error, so the new block's rows
+      // are the pose's (zero in Map mode, whose poses are given).
+      Anchor a;
+      a.T_wa = compose(T_wi_, rig_.T_imu_cam);
+      a.frame = frame;
+      a.off = appendBlock(6);
+      if (options_.mode != VislamMode::Map) {
+        P_.block(a.off, 0, 6, a.off) = P_.block(0, 0, 6, a.off);
+        P_.block(0, a.off, a.off, 6) = P_.block(a.off, 0, 6, a.off).transpose();
+        P_.block<6, 6>(a.off, a.off) = P_.topLeftCorner<6, 6>();
+      }
+      anchor_of_frame_ = static_cast<int>(anchors_.size());
+      anchors_.push_back(a);
+    }
+    Anchor& a = anchors_[static_cast<std::size_t>(anchor_of_frame_)];
+    Mat34 J_psi_z;
+    Slot s;
+    s.id = f.id;
+    s.psi = anchoredFromStereo(rig_, f.z, &J_psi_z);
+    s.anchor = anchor_of_frame_;
+    s.m_w = anchoredPoint(a.T_wa, s.psi);  // rho > 0: the disparity passed its test
+    s.m_first = s.m_w;
+    s.first_frame = frame;
+    s.last_fused = frame;
+    // psi depends on this frame's pixels only: no cross-covariance with the state.
+    s.off = appendBlock(3);
+    const Mat3 Ppsi = f.sigma * f.sigma * J_psi_z * J_psi_z.transpose();
+    P_.block<3, 3>(s.off, s.off) = 0.5 * (Ppsi + Ppsi.transpose());
+    ++a.users;
+    slot_of_[f.id] = static_cast<int>(slots_.size());
+    slots_.push_back(s);
+    return;
+  }
   Mat34 J_m_z;
   Mat36 J_m_T;
   const Vec3 m_w = stereoTriangulate(rig_, T_wi_, f.z, &J_m_z, &J_m_T);
@@ -470,6 +710,7 @@ void VislamEkf::addLandmark(const StereoFeature& f, int frame) {
   n_ += 3;
   Slot s;
   s.id = f.id;
+  s.off = off;
   s.m_w = m_w;
   s.m_first = m_w;
   s.first_frame = frame;
@@ -507,8 +748,9 @@ bool VislamEkf::checkHealthy(int frame) {
 Eigen::MatrixXd VislamEkf::noiseMap() const {
   Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n_, 6);
   L.topRows<6>().setIdentity();
+  // Anchored landmarks and anchors do not move with the pose's noise (their rows stay 0).
   for (std::size_t k = 0; k < slots_.size(); ++k)
-    L.block<3, 3>(offsetOf(static_cast<int>(k)), 3) = hat(slots_[k].m_w);
+    if (slots_[k].anchor < 0) L.block<3, 3>(offsetOf(static_cast<int>(k)), 3) = hat(slots_[k].m_w);
   return L;
 }
 
@@ -547,6 +789,19 @@ Mat6 VislamEkf::imuCovariance() const {
 
 Mat3 VislamEkf::landmarkCovariance(int k, const Eigen::MatrixXd& P) const {
   const int off = offsetOf(k);
+  const Slot& sl = slots_[static_cast<std::size_t>(k)];
+  if (sl.anchor >= 0) {
+    if (sl.psi(2) == 0.0) return Mat3::Constant(INFINITY);
+    // m = A [alpha, beta, 1] / rho: first order in the anchor's left error and psi.
+    const int a_off = anchors_[static_cast<std::size_t>(sl.anchor)].off;
+    Mat36 J_A;
+    Mat33 J_psi;
+    anchoredPoint(anchors_[static_cast<std::size_t>(sl.anchor)].T_wa, sl.psi, &J_A, &J_psi);
+    const Mat3 cross = J_A * P.block<6, 3>(a_off, off) * J_psi.transpose();
+    const Mat3 C = J_A * P.block<6, 6>(a_off, a_off) * J_A.transpose() + cross + cross.transpose() +
+                   J_psi * P.block<3, 3>(off, off) * J_psi.transpose();
+    return 0.5 * (C + C.transpose());
+  }
   const Mat3 Pmm = P.block<3, 3>(off, off);
   if (!invariant()) return Pmm;
   // m_true = Exp(phi) m + dm = m + dm - [m]x phi to first order.
@@ -588,7 +843,14 @@ std::vector<LandmarkEstimate> VislamEkf::landmarks() const {
   }
   const Eigen::MatrixXd P = slots_.empty() ? Eigen::MatrixXd() : covariance();
   for (std::size_t k = 0; k < slots_.size(); ++k) {
-    out[slots_[k].id] = estimateOf(slots_[k].id, slots_[k].m_w, landmarkCovariance(static_cast<int>(k), P), slots_[k].first_frame);
+    const Slot& sl = slots_[k];
+    if (sl.anchor >= 0 && !(sl.psi(2) > 0.0)) {  // at or beyond infinity: no Euclidean point
+      LandmarkEstimate e = estimateOf(sl.id, sl.m_w, Mat3::Zero(), sl.first_frame);
+      e.euclidean = e.converged = false;
+      out[sl.id] = e;
+      continue;
+    }
+    out[sl.id] = estimateOf(sl.id, sl.m_w, landmarkCovariance(static_cast<int>(k), P), sl.first_frame);
   }
   std::vector<LandmarkEstimate> v;
   v.reserve(out.size());

@@ -51,6 +51,37 @@ enum class VislamErrorForm {
 /// "invariant", "body".
 const char* vislamErrorFormName(VislamErrorForm f);
 
+/// How the state holds a landmark (docs/vislam.md, "Anchored inverse-depth landmarks").
+enum class VislamLandmarks {
+  /// World-frame XYZ, from the stereo triangulation of its first observation.
+  Xyz,
+  /// Anchored inverse depth psi = [alpha, beta, rho] in the camera pose of the frame that first
+  /// saw it; that pose is cloned into the state as the anchor (6 dof, one per frame with new
+  /// landmarks, shared by them, removed with its last landmark). psi is linear in the pixels of
+  /// the first observation, so the initial Gaussian is exact, and the measurement function stays
+  /// nearly linear over psi's uncertainty at any depth; XYZ is far from Gaussian once the depth sd
+  /// is a few percent of the depth. Invariant error form only.
+  AnchoredInverseDepth,
+};
+
+/// "xyz", "anchored_inverse_depth".
+const char* vislamLandmarksName(VislamLandmarks l);
+
+/// How the filter integrates the body twist between two BodyVelocity samples.
+enum class VislamTwistIntegration {
+  /// Each sample held until the next (zero-order hold): error O(tau) per interval where the
+  /// twist changes.
+  Hold,
+  /// When a sample arrives, the interval since the previous one is integrated with their mean,
+  /// exp(tau (u_k + u_k+1) / 2) (the trapezoidal rule on the twist; O(tau^2) per interval). A
+  /// stereo frame between two samples is predicted to its time with the held sample and the
+  /// rest of the interval with the mean.
+  Trapezoid,
+};
+
+/// "hold", "trapezoid".
+const char* vislamTwistIntegrationName(VislamTwistIntegration t);
+
 /// Which sensor a KnownPose event's pose is of (Map mode).
 enum class KnownPoseFrame {
   Camera,  ///< KnownPose::T_wc is the left camera's pose (converted with T_imu_cam)
@@ -95,6 +126,16 @@ struct VislamOptions {
   /// Roumeliotis (2008), which keeps the unobservable global pose of SLAM unobservable in the
   /// linearised filter (docs/vislam.md measures both). The innovation uses the current estimate.
   bool first_estimate_jacobians = true;
+  /// Gauss-Newton iterations of each frame's update (the iterated EKF): 1 is the EKF; k > 1
+  /// relinearises the measurements k - 1 times at the corrected estimate before P is updated
+  /// (docs/vislam.md, "Iterated update"). Stops early once a step moves the state by less than
+  /// iteration_tolerance (the largest component of the error-coordinate change).
+  int update_iterations = 1;
+  /// Landmark parametrization (VislamLandmarks). AnchoredInverseDepth needs error_form Invariant.
+  VislamLandmarks landmarks = VislamLandmarks::Xyz;
+  /// Integration of the twist between samples (VislamTwistIntegration).
+  VislamTwistIntegration twist_integration = VislamTwistIntegration::Hold;
+  double iteration_tolerance = 1e-9;
   /// Every k-th frame also test the whole P for positive semi-definiteness by LDLT (O(n^3));
   /// 0: never (the pose block is tested every frame).
   int full_psd_check_every = 0;
@@ -130,6 +171,7 @@ struct VislamFrameReport {
   int landmarks = 0;  ///< landmarks in the state after the frame
   double nis = 0.0;   ///< joint NIS of the fused measurements
   int nis_dof = 0;    ///< its dof (3 per fused measurement)
+  int iterations = 0; ///< Gauss-Newton iterations of the update (0: nothing fused)
   VislamRejections rejected;  ///< this frame's
 };
 
@@ -145,7 +187,9 @@ struct VislamLinearisation {
     int id = -1;        ///< landmark id
     bool in_state = false;  ///< a state landmark (else a known one)
     Mat36 H_T;          ///< reduced Jacobian w.r.t. the pose error
-    Mat3 H_m;           ///< w.r.t. the landmark error
+    Mat3 H_m;           ///< w.r.t. the landmark error (XYZ, or psi when anchored)
+    bool anchored = false;  ///< an anchored inverse-depth landmark
+    Mat36 H_A = Mat36::Zero();  ///< anchored: w.r.t. its anchor's (left) error; H_T = -H_A
   };
   std::vector<Row> rows;  ///< the fused measurements
 };
@@ -200,16 +244,43 @@ class VislamEkf : public Estimator {
  private:
   struct Slot {
     int id = -1;
-    Vec3 m_w = Vec3::Zero();
+    int off = 0;      // first row in the state
+    int anchor = -1;  // index in anchors_; -1: an XYZ landmark
+    Vec3 psi = Vec3::Zero();  // anchored: [alpha, beta, rho] in the anchor camera
+    Vec3 m_w = Vec3::Zero();  // world point (anchored: from the anchor and psi, rho != 0)
     Vec3 m_first = Vec3::Zero();  // first estimate, where its Jacobians are evaluated (FEJ)
     int first_frame = 0;
     int last_fused = 0;
   };
+  struct Anchor {
+    SE3 T_wa;         // the left camera's pose when it was cloned
+    int off = 0;      // first row in the state
+    int frame = 0;
+    int users = 0;    // landmarks anchored to it
+  };
   struct Observation;  // a frame's measurement of a landmark in the state, before the update
   void predictTo(double t);
+  void predictTo(double t, const Vec6& u);
   void processFrame(const StereoFrame& frame);
   void setKnownPose(const KnownPose& kp);
   void fuse(std::vector<Observation>& obs);
+  /// Innovation and Jacobians of `o` at the pose T and landmark m_w (m_w ignored for a known one).
+  /// Anchored landmarks: at the anchor pose T_wa and psi (m_w unused).
+  void linearise(Observation& o, const SE3& T, const Vec3& m_w, const SE3& T_wa, const Vec3& psi) const;
+  /// The innovation covariance of one observation from the blocks of P it touches.
+  Mat3 innovationCovariance(const Observation& o) const;
+  /// The pose and landmarks moved by the error-coordinate correction dx (length n_) from the
+  /// current ones, as the update applies it.
+  SE3 correctedPose(const Eigen::VectorXd& dx) const;
+  Vec3 correctedLandmark(int slot, const Eigen::VectorXd& dx) const;
+  Vec3 correctedPsi(int slot, const Eigen::VectorXd& dx) const;
+  SE3 correctedAnchor(int anchor, const Eigen::VectorXd& dx) const;
+  /// Appends a block of `size` rows to the state (growing the storage), returns its offset.
+  int appendBlock(int size);
+  /// Removes the given slots, and the anchors left without landmarks, keeping the order of
+  /// the remaining blocks.
+  void compact(const std::vector<int>& slots);
+  bool anchored() const { return options_.landmarks == VislamLandmarks::AnchoredInverseDepth; }
   void dropStale(int frame);
   void removeSlot(int k);
   void addLandmarks(const StereoFrame& frame, const std::vector<int>& candidates,
@@ -217,7 +288,7 @@ class VislamEkf : public Estimator {
   void addLandmark(const StereoFeature& f, int frame);
   LandmarkEstimate estimateOf(int id, const Vec3& m_w, const Mat3& P, int first_frame) const;
   bool checkHealthy(int frame);
-  int offsetOf(int k) const { return 6 + 3 * k; }
+  int offsetOf(int k) const { return slots_[static_cast<std::size_t>(k)].off; }
   bool invariant() const { return options_.error_form == VislamErrorForm::Invariant; }
   /// Slot k's position covariance (additive error), from the error form's blocks of P.
   Mat3 landmarkCovariance(int k, const Eigen::MatrixXd& P) const;
@@ -228,10 +299,13 @@ class VislamEkf : public Estimator {
   double gate_ = 0.0;  // chi-square(3) threshold, 0: off
   double t_ = 0.0;
   Vec6 u_ = Vec6::Zero();  // held body twist
+  bool have_u_ = false;    // a BodyVelocity sample has arrived
   SE3 T_wi_;
   Eigen::MatrixXd P_;      // storage; the state uses the top-left n_ x n_ corner
   int n_ = 6;
   std::vector<Slot> slots_;            // landmarks in the state, in state order
+  std::vector<Anchor> anchors_;        // anchored landmarks' anchor poses, in state order
+  int anchor_of_frame_ = -1;           // the anchor cloned in the current frame (-1: none yet)
   std::map<int, int> slot_of_;         // id -> index in slots_
   std::map<int, LandmarkEstimate> left_state_;  // landmarks that left the state, by id
   struct Known {

@@ -19,10 +19,11 @@ struct Anees {
 };
 
 Anees anees(const slam_test::VislamSim& s, VislamMode mode, int runs, std::uint64_t first_seed,
-            VislamErrorForm form = VislamErrorForm::Body) {
+            VislamErrorForm form = VislamErrorForm::Body, VislamLandmarks landmarks = VislamLandmarks::Xyz) {
   VislamOptions o;
   o.mode = mode;
   o.error_form = form;
+  o.landmarks = landmarks;
   o.drop_after_frames = 1000;  // the loop's landmarks stay, so returning closes it
   Anees a;
   a.per_frame.assign(static_cast<std::size_t>(s.frames), 0.0);
@@ -97,5 +98,32 @@ TEST_CASE("vislam consistency over 50 runs: >= 90% of frames in the two-sided 95
         CHECK(a.fraction_in_band >= 0.9);
       }
     }
+  }
+}
+
+// The anchored inverse-depth landmarks (invariant form) on the same runs as the test above:
+// 4 runs at base seeds 1000 and 2000; the mean over the frames of the 4-run ANEES inside the
+// 4-run band (measured 6.81 and 7.27 in [3.10, 9.84]; frames in band 0.76 and 0.94, so the 0.8
+// of the test above is not asserted here: docs/vislam.md).
+TEST_CASE("vislam consistency: SLAM with anchored inverse-depth landmarks, mean ANEES in the 95% band", "[vislam][statistical]") {
+  slam_test::VislamSim s;
+  for (std::uint64_t seed : {1000u, 2000u}) {
+    const Anees a = anees(s, VislamMode::Slam, 4, seed, VislamErrorForm::Invariant, VislamLandmarks::AnchoredInverseDepth);
+    std::printf("anchored, seed %llu, 4 runs: %.3f in band [%.3f, %.3f], ANEES %.3f\n", static_cast<unsigned long long>(seed),
+                a.fraction_in_band, a.lo, a.hi, a.mean);
+    CHECK(a.mean >= a.lo);
+    CHECK(a.mean <= a.hi);
+  }
+}
+
+// Measured (docs/vislam.md): 0.887 / 0.883 / 0.907 of frames in band at seeds 1 / 100001 /
+// 200001 (ANEES 5.77 / 6.62 / 5.56): it fails at two seeds, as the XYZ forms do.
+TEST_CASE("vislam consistency over 50 runs: anchored inverse-depth SLAM, >= 90% of frames in the band at three seeds", "[vislam][statistical][slow]") {
+  slam_test::VislamSim s;
+  for (std::uint64_t seed : {1u, 100001u, 200001u}) {
+    const Anees a = anees(s, VislamMode::Slam, 50, seed, VislamErrorForm::Invariant, VislamLandmarks::AnchoredInverseDepth);
+    std::printf("anchored inverse depth, slam, 50 runs from seed %llu: %.3f of %d frames in [%.3f, %.3f] (%.3f above), ANEES %.3f\n",
+                static_cast<unsigned long long>(seed), a.fraction_in_band, s.frames, a.lo, a.hi, a.fraction_above, a.mean);
+    CHECK(a.fraction_in_band >= 0.9);
   }
 }

@@ -215,3 +215,65 @@ TEST_CASE("vislam stereo rig: invalid rigs are named", "[vislam][unit]") {
   r.width = 0;
   CHECK(validateStereoRig(r).find("image size") != std::string::npos);
 }
+
+namespace {
+// The left (world-frame) perturbation of the anchored model: T <- exp(xi^) T.
+struct LeftPlusF {
+  SE3 operator()(const SE3& T, const Eigen::VectorXd& xi) const { return compose(se3Exp(Vec6(xi)), T); }
+};
+}  // namespace
+
+TEST_CASE("vislam anchored inverse depth: psi from stereo pixels, the world point, and their Jacobians", "[vislam][jacobian]") {
+  const StereoRig rig = kittiLikeRig();
+  for (const SE3& T : testPoses()) {
+    const SE3 T_wa = compose(T, rig.T_imu_cam);
+    for (const Vec3& p_c : testCameraPoints(rig)) {
+      const Vec3 m = worldOf(rig, T, p_c);
+      Vec4 z = stereoProject(rig, T, m);
+      z(1) += 0.4;  // off the epipolar line: the row is the mean
+      z(3) -= 0.4;
+      Mat34 J_psi_z;
+      const Vec3 psi = anchoredFromStereo(rig, z, &J_psi_z);
+      CHECK_CLOSE(psi, Vec3(p_c.x() / p_c.z(), p_c.y() / p_c.z(), 1.0 / p_c.z()), 1e-9);
+      const auto f_z = [&](const Eigen::VectorXd& v) { return Eigen::VectorXd(anchoredFromStereo(rig, Vec4(v))); };
+      checkRelative(J_psi_z, numericJacobian(f_z, Eigen::VectorXd(z), 1e-3), 1e-9);
+      // The world point, and it agrees with the triangulation from the same pixels.
+      Mat36 J_m_A;
+      Mat3 J_m_psi;
+      const Vec3 mw = anchoredPoint(T_wa, psi, &J_m_A, &J_m_psi);
+      CHECK_CLOSE(mw, stereoTriangulate(rig, T, z), 1e-8 * (1 + p_c.squaredNorm()));
+      const auto f_A = [&](const SE3& X) { return Eigen::VectorXd(anchoredPoint(X, psi)); };
+      checkRelative(J_m_A, numericJacobian(f_A, T_wa, 6, LeftPlusF{}, EuclideanMinus{}, 1e-7), 1e-6);
+      const auto f_psi = [&](const Eigen::VectorXd& v) { return Eigen::VectorXd(anchoredPoint(T_wa, Vec3(v))); };
+      checkRelative(J_m_psi, numericJacobian(f_psi, Eigen::VectorXd(psi), 1e-6 * psi(2)), 1e-5);
+    }
+  }
+}
+
+TEST_CASE("vislam anchored inverse depth: stereo projection from another pose, its Jacobians, and points at infinity", "[vislam][jacobian]") {
+  const StereoRig rig = kittiLikeRig();
+  slam_test::UniformSource rng(5);
+  for (const SE3& T : testPoses()) {
+    // The anchor: the camera of an earlier pose, up to 2 m and 0.3 rad away.
+    const SE3 T_prev = compose(T, SE3{so3Exp(rng.vec3(-0.3, 0.3)), rng.vec3(-2, 2)});
+    const SE3 T_wa = compose(T_prev, rig.T_imu_cam);
+    std::vector<Vec3> psis;
+    for (const Vec3& p_c : testCameraPoints(rig)) psis.push_back(Vec3(p_c.x() / p_c.z(), p_c.y() / p_c.z(), 1.0 / p_c.z()));
+    psis.push_back(Vec3(0.1, -0.05, 0.0));  // a point at infinity: rho = 0
+    for (const Vec3& psi : psis) {
+      if (!(anchoredCameraRay(rig, T, T_wa, psi).z() > 0.05)) continue;  // behind or at the edge of the camera
+      Mat46 J_T, J_A;
+      Mat43 J_psi;
+      const Vec4 z = stereoProjectAnchored(rig, T, T_wa, psi, &J_T, &J_A, &J_psi);
+      if (psi(2) > 0.0) CHECK_CLOSE(z, stereoProject(rig, T, anchoredPoint(T_wa, psi)), 1e-7);
+      else CHECK(std::abs(z(0) - z(2)) < 1e-9);  // no disparity at infinity
+      CHECK_MATRIX_NEAR(J_T, Mat46(-J_A), 1e-12);
+      const auto f_T = [&](const SE3& X) { return Eigen::VectorXd(stereoProjectAnchored(rig, X, T_wa, psi)); };
+      checkRelative(J_T, numericJacobian(f_T, T, 6, LeftPlusF{}, EuclideanMinus{}, 1e-7), 1e-6);
+      const auto f_A = [&](const SE3& X) { return Eigen::VectorXd(stereoProjectAnchored(rig, T, X, psi)); };
+      checkRelative(J_A, numericJacobian(f_A, T_wa, 6, LeftPlusF{}, EuclideanMinus{}, 1e-7), 1e-6);
+      const auto f_psi = [&](const Eigen::VectorXd& v) { return Eigen::VectorXd(stereoProjectAnchored(rig, T, T_wa, Vec3(v))); };
+      checkRelative(J_psi, numericJacobian(f_psi, Eigen::VectorXd(psi), 1e-7), 1e-5);
+    }
+  }
+}
