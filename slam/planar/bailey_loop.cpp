@@ -102,6 +102,11 @@ PlanarOdometry BaileyLoopRun::advance() {
   o.d = bicycleIncrement(v_m, g_m, config_.dt, config_.wheelbase, &J_d_u);
   o.cov = J_d_u * Vec2(config_.sigma_v * config_.sigma_v, config_.sigma_steer * config_.sigma_steer).asDiagonal() *
           J_d_u.transpose();
+  if (config_.unbiased_increment) {
+    const double f = std::exp(0.5 * config_.sigma_steer * config_.sigma_steer);
+    o.d *= f;
+    o.cov *= f * f;
+  }
   return o;
 }
 

@@ -30,6 +30,11 @@ struct BaileyLoopConfig {
   double max_range = 30.0;                  ///< sensor range [m]; field of view: the frontal half-disc
   double sigma_range = 0.1;                 ///< range noise standard deviation [m]
   double sigma_bearing = 0.0174532925199433;  ///< bearing noise standard deviation [rad] (1 deg)
+  /// Multiply the measured increment (and its covariance's square root) by exp(sigma_steer^2 / 2),
+  /// which makes it an unbiased estimate of the true one: E[cos(g + e)] = cos(g) exp(-s^2 / 2)
+  /// for e ~ N(0, s^2), so the raw increment turns and advances too little on average. Off in
+  /// Bailey's simulator (and by default); docs/planar-slam.md, section 13.3.
+  bool unbiased_increment = false;
   /// Waypoints of the loop [m] (empty: the example map of Bailey's simulator, baileyExampleWaypoints()).
   std::vector<Vec2> waypoints;
   /// Landmarks [m] (empty: the example map's 35, baileyExampleLandmarks()).

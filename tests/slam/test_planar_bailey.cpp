@@ -140,3 +140,78 @@ TEST_CASE("Bailey's loop refuses bad configurations, naming the field", "[planar
   fails([](slam::BaileyLoopConfig& c) { c.waypoints = {Vec2(0.0, 7.0), Vec2(0.1, 7.0)}; c.at_waypoint = 0.01; },
         "waypoints");
 }
+
+TEST_CASE("Bailey's loop, 10 runs: the standard EKF becomes optimistic, the ideal EKF does not",
+          "[planar][statistical]") {
+  // Seed 1, 10 runs of one loop (1097 scored observation steps, band [1.679, 4.698]); measured:
+  // ideal in band 0.995 (mean ANEES 3.21), standard above the band 0.467 (mean 4.43).
+  slam::BaileyLoopConfig c;
+  slam::PlanarMonteCarloOptions mc;
+  mc.runs = 10;
+  mc.seed = 1;
+  const auto ideal = slam::runBaileyMonteCarlo(c, slam::Linearisation::Ideal, mc);
+  const auto standard = slam::runBaileyMonteCarlo(c, slam::Linearisation::Standard, mc);
+  INFO("ideal in band " << ideal.fraction_in_band << " mean " << ideal.mean_anees << "; standard above "
+                        << standard.fraction_above << " mean " << standard.mean_anees);
+  CHECK(ideal.defined_steps == static_cast<int>(ideal.anees.size()) - 1);
+  CHECK(ideal.fraction_in_band >= 0.9);
+  CHECK(standard.fraction_above >= 0.3);
+  CHECK(standard.mean_anees > 1.2 * ideal.mean_anees);
+}
+
+TEST_CASE("Bailey's loop, 50 runs, seeds 1 and 2: the ideal EKF in band, the standard EKF out once the heading "
+          "error exceeds 2.5 degrees",
+          "[planar][statistical][slow]") {
+  // Measured (docs/planar-slam.md, section 13), band [2.360, 3.716], 1097 steps:
+  //   seed 1: ideal in band 0.993, standard above 0.577; seed 2: ideal 0.973, standard 0.574.
+  // Steps binned by the true heading error's RMS over the runs: the standard EKF is in band in
+  // >= 0.93 of the steps below 2 degrees and above it in >= 0.99 of the steps from 2.5 degrees.
+  slam::BaileyLoopConfig c;
+  const double deg = M_PI / 180.0;
+  for (std::uint64_t seed : {1u, 2u}) {
+    slam::PlanarMonteCarloOptions mc;
+    mc.runs = 50;
+    mc.seed = seed;
+    const auto ideal = slam::runBaileyMonteCarlo(c, slam::Linearisation::Ideal, mc);
+    const auto standard = slam::runBaileyMonteCarlo(c, slam::Linearisation::Standard, mc);
+    INFO("seed " << seed << ": ideal in band " << ideal.fraction_in_band << ", standard above "
+                 << standard.fraction_above);
+    CHECK(ideal.fraction_in_band >= 0.9);
+    CHECK(standard.fraction_above >= 0.4);
+    const auto bins = slam::binAnees(standard, standard.rmse_heading, {0.0, 2.0 * deg, 2.5 * deg, 10.0 * deg});
+    REQUIRE(bins.size() == 3);
+    INFO("below 2 deg: " << bins[0].steps << " steps, in band " << bins[0].fraction_in_band << "; from 2.5 deg: "
+                         << bins[2].steps << " steps, above " << bins[2].fraction_above);
+    CHECK(bins[0].steps >= 200);
+    CHECK(bins[0].fraction_in_band >= 0.9);
+    CHECK(bins[2].steps >= 200);
+    CHECK(bins[2].fraction_above >= 0.95);
+  }
+}
+
+TEST_CASE("Bailey's loop with twice the steer and bearing noise: the ideal EKF's early excess is the bias of the "
+          "noisy increment",
+          "[planar][statistical][slow]") {
+  // 50 runs, seed 1, sigma_steer 6 deg, sigma_bearing 2 deg (measured: raw increment, ideal in
+  // band 0.913 and above the band in 0.475 of the first 200 scored steps (40 s); unbiased
+  // increment: in band 0.995, none of the first 200 above).
+  slam::BaileyLoopConfig c;
+  c.sigma_steer *= 2.0;
+  c.sigma_bearing *= 2.0;
+  slam::PlanarMonteCarloOptions mc;
+  mc.runs = 50;
+  mc.seed = 1;
+  const auto above_early = [](const slam::PlanarMonteCarloResult& r) {
+    int above = 0;
+    for (int k = 1; k <= 200; ++k) above += r.anees[static_cast<std::size_t>(k)] > r.band_high ? 1 : 0;
+    return above / 200.0;
+  };
+  const auto raw = slam::runBaileyMonteCarlo(c, slam::Linearisation::Ideal, mc);
+  c.unbiased_increment = true;
+  const auto unbiased = slam::runBaileyMonteCarlo(c, slam::Linearisation::Ideal, mc);
+  INFO("raw: in band " << raw.fraction_in_band << ", first 40 s above " << above_early(raw) << "; unbiased: in band "
+                       << unbiased.fraction_in_band << ", first 40 s above " << above_early(unbiased));
+  CHECK(above_early(raw) >= 0.3);
+  CHECK(above_early(unbiased) <= 0.05);
+  CHECK(unbiased.fraction_in_band >= 0.95);
+}
