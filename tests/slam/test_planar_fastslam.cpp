@@ -230,8 +230,8 @@ TEST_CASE("FastSLAM refuses bad options", "[planar][unit]") {
 TEST_CASE("Huang's circles, 10 runs x 150 steps: FastSLAM 2.0 with 300 particles is consistent before the loop "
           "closes",
           "[planar][statistical]") {
-  // Seed 1 (measured: in band 1.000 of 149 steps, band [1.679, 4.698], mean ANEES 3.08; seed 3:
-  // 0.980, 3.14; seed 2: 0.913, 3.68). The loop closes at step 251; after it FastSLAM's
+  // Seed 1 (measured: in band 0.980 of 149 steps, band [1.679, 4.698], mean ANEES 3.14; seed 2:
+  // 1.000, 3.08; seed 3: 0.913, 3.68). The loop closes at step 251; after it FastSLAM's
   // ANEES leaves the band (docs/planar-slam.md, section 12), which this test does not cover.
   slam::HuangCircleConfig c;
   c.steps = 150;
