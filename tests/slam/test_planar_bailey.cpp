@@ -215,3 +215,26 @@ TEST_CASE("Bailey's loop with twice the steer and bearing noise: the ideal EKF's
   CHECK(above_early(unbiased) <= 0.05);
   CHECK(unbiased.fraction_in_band >= 0.95);
 }
+
+TEST_CASE("FastSLAM on Bailey's loop: every observation scored, bit-identical on a rerun", "[planar][unit]") {
+  // Only the harness (its consistency is documented, not asserted: with 100-1000 particles it is
+  // above the band in 63-95 % of the steps, docs/planar-slam.md, section 12.4).
+  slam::BaileyLoopConfig c;
+  slam::PlanarMonteCarloOptions mc;
+  mc.runs = 2;
+  mc.seed = 1;
+  slam::FastSlamOptions fo;
+  fo.particles = 30;
+  const auto a = slam::runBaileyMonteCarloFastSlam(c, fo, mc);
+  const auto b = slam::runBaileyMonteCarloFastSlam(c, fo, mc);
+  CHECK(a.estimator == "fastslam");
+  REQUIRE(a.anees.size() == 1098);
+  CHECK(a.defined_steps >= 1090);
+  CHECK(a.time[1] == Approx(0.2));
+  CHECK(a.time.back() == Approx(1097 * 0.2));
+  bool same = true;
+  for (std::size_t k = 0; k < a.anees.size(); ++k)
+    same = same && (a.anees[k] == b.anees[k] || (std::isnan(a.anees[k]) && std::isnan(b.anees[k])));
+  CHECK(same);
+  CHECK(a.mean_rmse_position == b.mean_rmse_position);
+}
