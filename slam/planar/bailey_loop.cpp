@@ -1,5 +1,6 @@
 #include "slam/planar/bailey_loop.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>

@@ -1,6 +1,7 @@
 #include "slam/planar/planar_monte_carlo.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
