@@ -251,3 +251,25 @@ TEST_CASE("Huang's circles, 10 runs x 150 steps: FastSLAM 2.0 with 300 particles
   CHECK(fs.mean_anees > 2.4);
   CHECK(fs.mean_rmse_position < 1.3 * ideal.mean_rmse_position);
 }
+
+TEST_CASE("Huang's circles, 20 runs x 500 steps: FastSLAM 2.0 with 1000 particles is consistent until the loop "
+          "closes and optimistic after it",
+          "[planar][statistical][slow]") {
+  // Seed 3 (docs/planar-slam.md, section 12.4; band [2.024, 4.165]). Measured: steps 2-200 in
+  // band 0.990, steps 260-500 above the band 1.000. About 20 s.
+  slam::HuangCircleConfig c;
+  c.steps = 500;
+  slam::PlanarMonteCarloOptions mc;
+  mc.runs = 20;
+  mc.seed = 3;
+  slam::FastSlamOptions fo;
+  fo.particles = 1000;
+  const auto r = slam::runHuangMonteCarloFastSlam(c, fo, mc);
+  int in_before = 0, above_after = 0;
+  for (int k = 2; k <= 200; ++k)
+    in_before += r.anees[static_cast<std::size_t>(k)] >= r.band_low && r.anees[static_cast<std::size_t>(k)] <= r.band_high;
+  for (int k = 260; k <= 500; ++k) above_after += r.anees[static_cast<std::size_t>(k)] > r.band_high;
+  INFO("steps 2-200 in band " << in_before / 199.0 << ", steps 260-500 above " << above_after / 241.0);
+  CHECK(in_before / 199.0 >= 0.9);
+  CHECK(above_after / 241.0 >= 0.8);
+}
