@@ -49,6 +49,8 @@ std::optional<EvalReport> evaluate(const Trajectory& ref, const Trajectory& est,
 
   rep.ape_errors = apeTranslation(r, e);
   rep.ape = computeStatistics(rep.ape_errors);
+  rep.ape_rotation_errors = apeRotationDeg(r, e);
+  rep.ape_rotation = computeStatistics(rep.ape_rotation_errors);
   for (std::size_t i = 1; i < r.size(); ++i) rep.path_length += (r.poses[i].t - r.poses[i - 1].t).norm();
   rep.final_error = rep.ape_errors.empty() ? 0.0 : rep.ape_errors.back();
   rep.final_drift_percent = rep.path_length > 0.0 ? 100.0 * rep.final_error / rep.path_length : 0.0;
@@ -61,6 +63,7 @@ std::optional<EvalReport> evaluate(const Trajectory& ref, const Trajectory& est,
     return std::nullopt;
   }
   rep.rpe = computeStatistics(rep.rpe_result.errors);
+  rep.rpe_rotation = computeStatistics(rep.rpe_result.rotation_errors_deg);
   return rep;
 }
 
@@ -82,6 +85,11 @@ nlohmann::json toJson(const EvalReport& rep) {
   j["rpe"]["delta"] = rep.rpe_options.delta;
   j["rpe"]["delta_unit"] = rep.rpe_options.unit == DeltaUnit::kFrames ? "f" : "m";
   j["rpe"]["pairs_from"] = rep.rpe_options.pairs_from_reference ? "reference" : "estimate";
+  j["ape_rotation"] = statsJson(rep.ape_rotation);
+  j["ape_rotation"]["pose_relation"] = "angle_deg";
+  j["rpe_rotation"] = statsJson(rep.rpe_rotation);
+  j["rpe_rotation"]["pose_relation"] = "angle_deg";
+  for (const char* k : {"delta", "delta_unit", "pairs_from"}) j["rpe_rotation"][k] = j["rpe"][k];
   nlohmann::json R = nlohmann::json::array();
   for (int r = 0; r < 3; ++r) R.push_back({rep.alignment.R(r, 0), rep.alignment.R(r, 1), rep.alignment.R(r, 2)});
   j["alignment"] = {{"type", alignmentName(rep.align)},

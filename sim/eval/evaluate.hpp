@@ -1,6 +1,6 @@
 // One evaluation of an estimated trajectory against a reference, as `slambot eval` runs it:
-// associate (TUM: by timestamp; KITTI: by index), align, APE and RPE (translation parts),
-// their statistics and a JSON report. evo's evo_ape/evo_rpe steps in the same order.
+// associate (TUM: by timestamp; KITTI: by index), align, APE and RPE (translation parts and
+// rotation angles), their statistics and a JSON report. evo's evo_ape/evo_rpe steps in the same order.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -26,9 +26,12 @@ struct EvalReport {
   AlignmentType align = AlignmentType::kNone;
   Similarity3 alignment;       ///< applied to the estimate (identity for none)
   std::vector<double> ape_errors;
-  ErrorStatistics ape;
+  ErrorStatistics ape;                   ///< translation part [m]
+  std::vector<double> ape_rotation_errors;  ///< angle of R_ref^T R_est per pose [deg]
+  ErrorStatistics ape_rotation;          ///< [deg]
   RpeResult rpe_result;
-  ErrorStatistics rpe;
+  ErrorStatistics rpe;                   ///< translation part [m]
+  ErrorStatistics rpe_rotation;          ///< angle of rot(E_ij) [deg], the same pairs
   RpeOptions rpe_options;
   /// Length of the associated reference path (sum of its consecutive position steps) [m].
   double path_length = 0.0;
@@ -43,7 +46,8 @@ struct EvalReport {
 std::optional<EvalReport> evaluate(const Trajectory& ref, const Trajectory& est, const EvalOptions& opt,
                                    std::string* error);
 
-/// {"ape": {...}, "rpe": {...}, "alignment": {...}, "pairs": {...}, "final": {...}} (docs/eval.md).
+/// {"ape": {...}, "rpe": {...}, "ape_rotation": {...}, "rpe_rotation": {...}, "alignment": {...},
+/// "pairs": {...}, "final": {...}} (docs/eval.md).
 nlohmann::json toJson(const EvalReport& report);
 
 }  // namespace sim::eval

@@ -47,6 +47,20 @@ std::vector<double> apeTranslation(const Trajectory& ref, const Trajectory& est)
   return e;
 }
 
+double rotationAngleDeg(const slam::Mat3& R) {
+  // sin(angle) = |vee(R - R^T)| / 2 and cos(angle) = (tr R - 1) / 2 for a rotation.
+  const double s = 0.5 * slam::Vec3(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1)).norm();
+  const double c = 0.5 * (R.trace() - 1.0);
+  return std::atan2(s, c) * 180.0 / M_PI;
+}
+
+std::vector<double> apeRotationDeg(const Trajectory& ref, const Trajectory& est) {
+  assert(ref.size() == est.size());
+  std::vector<double> e(ref.size());
+  for (std::size_t i = 0; i < ref.size(); ++i) e[i] = rotationAngleDeg(ref.poses[i].R.transpose() * est.poses[i].R);
+  return e;
+}
+
 IndexPairs pairsByFrames(std::size_t n_poses, std::size_t delta) {
   assert(delta >= 1);
   IndexPairs pairs;
@@ -92,10 +106,13 @@ RpeResult rpeTranslation(const Trajectory& ref, const Trajectory& est, const Rpe
     r.pairs = pairsByPath(basis, opt.delta);
   }
   r.errors.reserve(r.pairs.size());
+  r.rotation_errors_deg.reserve(r.pairs.size());
   for (const auto& [i, j] : r.pairs) {
     const slam::SE3 Q_rel = relative(ref.poses[i], ref.poses[j]);
     const slam::SE3 P_rel = relative(est.poses[i], est.poses[j]);
-    r.errors.push_back(relative(Q_rel, P_rel).t.norm());
+    const slam::SE3 E = relative(Q_rel, P_rel);
+    r.errors.push_back(E.t.norm());
+    r.rotation_errors_deg.push_back(rotationAngleDeg(E.R));
   }
   return r;
 }

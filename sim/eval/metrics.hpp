@@ -1,5 +1,6 @@
-// Absolute and relative pose error (translation part) and their summary statistics, with the
-// definitions of evo (evo/core/metrics.py, evo/core/filters.py); see docs/eval.md.
+// Absolute and relative pose error (translation part and rotation angle) and their summary
+// statistics, with the definitions of evo (evo/core/metrics.py, evo/core/filters.py); see
+// docs/eval.md.
 #pragma once
 
 #include <Eigen/Dense>
@@ -30,6 +31,15 @@ std::vector<double> apeTranslation(const Eigen::Matrix3Xd& p_ref, const Eigen::M
 /// The same on two associated trajectories (same length, asserted).
 std::vector<double> apeTranslation(const Trajectory& ref, const Trajectory& est);
 
+/// Rotation angle of R in [0, 180] degrees, as atan2(|vee(R - R^T)| / 2, (tr R - 1) / 2):
+/// accurate near 0 and near 180 degrees, where acos of the trace alone loses half the digits.
+/// R need not be exactly orthonormal (KITTI rows as written).
+double rotationAngleDeg(const slam::Mat3& R);
+
+/// APE, rotation part (evo's --pose_relation angle_deg): e_i = angle(R_ref_i^T R_est_i) in
+/// degrees, on two associated trajectories (same length, asserted), after any alignment.
+std::vector<double> apeRotationDeg(const Trajectory& ref, const Trajectory& est);
+
 enum class DeltaUnit {
   kFrames,  ///< delta counts poses
   kMeters,  ///< delta is a travelled path length [m]
@@ -58,10 +68,12 @@ struct RpeOptions {
 struct RpeResult {
   IndexPairs pairs;            ///< (i, j) index pairs into the associated trajectories
   std::vector<double> errors;  ///< |trans(E_ij)| per pair [m]
+  std::vector<double> rotation_errors_deg;  ///< angle(rot(E_ij)) per pair [deg], parallel to errors
 };
 
 /// E_ij = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j), Q the reference, P the estimate (already aligned or
-/// scaled as wanted), error |trans(E_ij)|. Both trajectories associated (same length).
+/// scaled as wanted), errors |trans(E_ij)| and the angle of rot(E_ij) = (R_Qi^T R_Qj)^T
+/// (R_Pi^T R_Pj) in degrees (the same pairs). Both trajectories associated (same length).
 RpeResult rpeTranslation(const Trajectory& ref, const Trajectory& est, const RpeOptions& opt = {});
 
 }  // namespace sim::eval

@@ -196,6 +196,73 @@ TEST_CASE("RPE with delta 1 frame of a constant drift per frame is the drift", "
   CHECK(computeStatistics(r3.errors).mean == Approx(0.09));
 }
 
+TEST_CASE("rotation angle: exact at 0, tiny, 90 and 180 degrees", "[eval][unit]") {
+  CHECK(rotationAngleDeg(slam::Mat3::Identity()) == 0.0);
+  // 1e-9 rad: the trace rounds to 3, so acos((tr R - 1) / 2) would give 0; atan2 keeps the digits.
+  CHECK(rotationAngleDeg(slam::rotX(1e-9)) == Approx(1e-9 * 180.0 / M_PI).epsilon(1e-9));
+  CHECK(rotationAngleDeg(slam::rotY(M_PI / 2)) == Approx(90.0).epsilon(1e-14));
+  CHECK(rotationAngleDeg(slam::rotZ(M_PI)) == Approx(180.0).epsilon(1e-14));
+  CHECK(rotationAngleDeg(slam::rotZ(-M_PI + 1e-7)) == Approx(180.0 - 1e-7 * 180.0 / M_PI).epsilon(1e-12));
+  CHECK(rotationAngleDeg(slam::so3Exp(slam::Vec3(0.3, -0.4, 1.2))) == Approx(1.3 * 180.0 / M_PI).epsilon(1e-13));
+}
+
+TEST_CASE("rotation APE of a constant rotation offset is its angle; a yaw drift gives RPE per step",
+          "[eval][unit]") {
+  const Trajectory ref = makeTrajectory(120);
+  EvalOptions opt;
+  std::string msg;
+  // Orientations turned by C = Exp(2 deg about a tilted axis) in the world, positions kept:
+  // R_ref^T C R_ref has the angle of C at every pose; relative rotations are unchanged.
+  const double a = 2.0 * M_PI / 180.0;
+  const slam::Mat3 C = slam::so3Exp(a * slam::Vec3(1, 2, 2).normalized());
+  Trajectory turned = ref;
+  for (auto& T : turned.poses) T.R = C * T.R;
+  const auto rep = evaluate(ref, turned, opt, &msg);
+  REQUIRE(rep);
+  CHECK(rep->ape_rotation.n == 120);
+  CHECK(rep->ape_rotation.min == Approx(2.0).epsilon(1e-12));
+  CHECK(rep->ape_rotation.max == Approx(2.0).epsilon(1e-12));
+  CHECK(rep->ape_rotation.rmse == Approx(2.0).epsilon(1e-12));
+  CHECK(rep->ape.max < 1e-12);           // positions untouched
+  CHECK(rep->rpe_rotation.max < 1e-9);   // relative rotations untouched
+  CHECK(rep->rpe_rotation.n == rep->rpe.n);
+
+  // The whole trajectory moved rigidly by (C, t): SE(3) alignment takes it back, angle 0;
+  // without alignment every pose is 2 degrees off.
+  Trajectory moved = ref;
+  for (auto& T : moved.poses) T.R = C * T.R, T.t = C * T.t + slam::Vec3(0.5, -1, 2);
+  CHECK(evaluate(ref, moved, opt, &msg)->ape_rotation.median == Approx(2.0).epsilon(1e-12));
+  opt.align = AlignmentType::kSE3;
+  const auto aligned = evaluate(ref, moved, opt, &msg);
+  REQUIRE(aligned);
+  CHECK(aligned->ape_rotation.max < 1e-9);
+
+  // A yaw drift of w per frame in the world, R_est_k = Rz(k w) R_ref_k: rot(E_k,k+1) =
+  // R_(k+1)^T Rz(w) R_(k+1), angle w for every pair (3 w with delta 3); APE angle k w, so over
+  // 0..n-1 the mean is w (n - 1) / 2, the max (n - 1) w, the median w (n - 1) / 2.
+  opt.align = AlignmentType::kNone;
+  const double w_deg = 0.25;
+  Trajectory drift = ref;
+  for (std::size_t k = 0; k < drift.size(); ++k)
+    drift.poses[k].R = slam::rotZ(static_cast<double>(k) * w_deg * M_PI / 180.0) * drift.poses[k].R;
+  const auto d1 = evaluate(ref, drift, opt, &msg);
+  REQUIRE(d1);
+  CHECK(d1->rpe_rotation.n == 119);
+  CHECK(d1->rpe_rotation.min == Approx(w_deg).epsilon(1e-9));
+  CHECK(d1->rpe_rotation.max == Approx(w_deg).epsilon(1e-9));
+  CHECK(d1->rpe_rotation.rmse == Approx(w_deg).epsilon(1e-9));
+  CHECK(d1->ape_rotation.max == Approx(119 * w_deg).epsilon(1e-9));
+  CHECK(d1->ape_rotation.mean == Approx(119 * w_deg / 2).epsilon(1e-9));
+  CHECK(d1->ape_rotation.median == Approx(119 * w_deg / 2).epsilon(1e-9));
+  // RMSE of k w over k = 0..n-1: w sqrt((n - 1)(2n - 1) / 6).
+  CHECK(d1->ape_rotation.rmse == Approx(w_deg * std::sqrt(119.0 * 239.0 / 6.0)).epsilon(1e-9));
+  opt.rpe.delta = 3;
+  const auto d3 = evaluate(ref, drift, opt, &msg);
+  REQUIRE(d3);
+  CHECK(d3->rpe_rotation.n == 39);
+  CHECK(d3->rpe_rotation.mean == Approx(3 * w_deg).epsilon(1e-9));
+}
+
 TEST_CASE("RPE pairs by path length follow evo's consecutive rule", "[eval][unit]") {
   // Positions 0, 0.5, ..., 4 m on a line: the path first reaches 1 m at index 2, then every
   // 2 poses; evo keeps 2, 4, 6, 8 (not 0) and pairs them consecutively.
@@ -483,5 +550,31 @@ TEST_CASE("slambot eval: bad files give file:line, exit 2 and no JSON; a good ru
   CHECK(j["alignment"]["scale"].get<double>() == Approx(1.0));
   CHECK(j["pairs"]["associated"] == 50);
   for (const char* k : {"rmse", "mean", "median", "std", "min", "max", "sse", "n"}) CHECK(j["rpe"].contains(k));
+  CHECK(j["ape_rotation"]["pose_relation"] == "angle_deg");
+  CHECK(j["rpe_rotation"]["n"] == 49);
+
+  // An estimate with every orientation yawed by 3 degrees in the world: rotation APE 3 deg in
+  // the text table and in the JSON, rotation RPE 0.
+  {
+    std::ofstream yawed(dir / "yawed.tum");
+    yawed.precision(17);
+    const slam::Mat3 C = slam::rotZ(3.0 * M_PI / 180.0);
+    for (std::size_t i = 0; i < traj.size(); ++i) {
+      const auto& T = traj.poses[i];
+      const Eigen::Quaterniond q(C * T.R);
+      yawed << traj.t[i] << " " << T.t.x() << " " << T.t.y() << " " << T.t.z() << " " << q.x() << " " << q.y()
+            << " " << q.z() << " " << q.w() << "\n";
+    }
+  }
+  r = runCli("eval --ref " + ref + " --est " + (dir / "yawed.tum").string() + " --json " + json);
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.find("APE [m]      APE [deg]        RPE [m]      RPE [deg]") != std::string::npos);
+  CHECK(r.out.find("\nrmse           0.000000       3.000000       0.000000       0.000000\n") != std::string::npos);
+  const auto jy = nlohmann::json::parse(readAll(json));
+  CHECK(jy["ape_rotation"]["rmse"].get<double>() == Approx(3.0).epsilon(1e-9));
+  CHECK(jy["ape_rotation"]["max"].get<double>() == Approx(3.0).epsilon(1e-9));
+  CHECK(jy["rpe_rotation"]["max"].get<double>() < 1e-6);
+  CHECK(jy["rpe_rotation"]["delta_unit"] == "f");
   fs::remove_all(dir);
 }

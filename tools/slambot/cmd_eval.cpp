@@ -82,16 +82,19 @@ int runEval(const EvalArgs& a) {
   }
   std::printf("RPE pairs   %zu (delta %g %s, consecutive, pairs chosen on the %s)\n", rep->rpe_result.pairs.size(),
               a.delta, a.delta_unit == "m" ? "m" : "frames", a.pairs_from_reference ? "reference" : "estimate");
-  std::printf("\n%-8s %14s %14s\n", "", "APE [m]", "RPE [m]");
-  const auto row = [](const char* name, double ape, double rpe) { std::printf("%-8s %14.6f %14.6f\n", name, ape, rpe); };
-  row("rmse", rep->ape.rmse, rep->rpe.rmse);
-  row("mean", rep->ape.mean, rep->rpe.mean);
-  row("median", rep->ape.median, rep->rpe.median);
-  row("std", rep->ape.std, rep->rpe.std);
-  row("min", rep->ape.min, rep->rpe.min);
-  row("max", rep->ape.max, rep->rpe.max);
-  row("sse", rep->ape.sse, rep->rpe.sse);
-  std::printf("%-8s %14zu %14zu\n", "n", rep->ape.n, rep->rpe.n);
+  std::printf("\n%-8s %14s %14s %14s %14s\n", "", "APE [m]", "APE [deg]", "RPE [m]", "RPE [deg]");
+  const auto row = [](const char* name, double ape, double ape_deg, double rpe, double rpe_deg) {
+    std::printf("%-8s %14.6f %14.6f %14.6f %14.6f\n", name, ape, ape_deg, rpe, rpe_deg);
+  };
+  const auto &A = rep->ape, &Ar = rep->ape_rotation, &P = rep->rpe, &Pr = rep->rpe_rotation;
+  row("rmse", A.rmse, Ar.rmse, P.rmse, Pr.rmse);
+  row("mean", A.mean, Ar.mean, P.mean, Pr.mean);
+  row("median", A.median, Ar.median, P.median, Pr.median);
+  row("std", A.std, Ar.std, P.std, Pr.std);
+  row("min", A.min, Ar.min, P.min, Pr.min);
+  row("max", A.max, Ar.max, P.max, Pr.max);
+  row("sse", A.sse, Ar.sse, P.sse, Pr.sse);
+  std::printf("%-8s %14zu %14zu %14zu %14zu\n", "n", A.n, Ar.n, P.n, Pr.n);
   std::printf("\nfinal       APE %.6f m after %.3f m of reference path: drift %.3f %%\n", rep->final_error,
               rep->path_length, rep->final_drift_percent);
 
