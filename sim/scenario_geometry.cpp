@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sim/trajectory.hpp"
+#include "slam/geometry/pinhole.hpp"
 
 namespace sim::yaml {
 
@@ -102,19 +103,38 @@ void checkWorldGeometry(MapReader& world, const Scenario& s) {
     }
   }
 
-  // The known target must be in front of the camera at the first frame (a camera on a body
-  // depends on the world's first step: not checked).
+  // The known target must be in view at the first frame: each point seen by the projection
+  // sensor's own rule (depth along the optical axis in [min_depth, max_depth], then its
+  // noise-free pixel inside the image by margin_px), from the base trajectory's pose at t = 0,
+  // ignoring jitter (a per-run draw), occlusion, dropout and noise. A camera on a body depends
+  // on the world's first step: not checked.
   if (w.target.points.empty() || s.camera.trajectory.type == TrajectoryConfig::Type::Body) return;
   const slam::SE3 T_wc = makeBaseTrajectory(s.camera.trajectory)->at(0.0).T_wc;
+  const slam::Pinhole& cam = s.camera.intrinsics;
+  const SensorConfig& sensor = s.sensor;
   const YAML::Node target = world.get("target");
   const YAML::Node points = target.IsMap() ? target["points"] : YAML::Node();
   for (std::size_t i = 0; i < w.target.points.size(); ++i) {
-    const double z_c = (T_wc.R.transpose() * (w.target.points[i] - T_wc.t)).z();
-    if (z_c > 0) continue;
+    const Eigen::Vector3d p_c = T_wc.R.transpose() * (w.target.points[i] - T_wc.t);
+    std::string why;
+    if (p_c.z() <= 0) {
+      why = "is behind the camera at t = 0 (depth " + fmt(p_c.z()) + " m along the optical axis)";
+    } else if (p_c.z() < sensor.min_depth || p_c.z() > sensor.max_depth) {
+      why = "is at depth " + fmt(p_c.z()) + " m along the optical axis at t = 0, outside the sensor's depth range [" +
+            fmt(sensor.min_depth) + ", " + fmt(sensor.max_depth) + "] m (sensor.min_depth, sensor.max_depth)";
+    } else {
+      const Eigen::Vector2d uv = slam::project(cam, p_c);
+      if (!slam::inImage(cam, uv, sensor.margin))
+        why = "projects to pixel (" + fmt(uv.x()) + ", " + fmt(uv.y()) + ") at t = 0, outside the " +
+              std::to_string(cam.width) + " x " + std::to_string(cam.height) + " image" +
+              (sensor.margin > 0 ? " less its " + fmt(sensor.margin) + " px margin (sensor.margin_px)" : std::string()) +
+              ": u must be in [" + fmt(-0.5 + sensor.margin) + ", " + fmt(cam.width - 0.5 - sensor.margin) +
+              "), v in [" + fmt(-0.5 + sensor.margin) + ", " + fmt(cam.height - 0.5 - sensor.margin) + ")";
+    }
+    if (why.empty()) continue;
     const YAML::Mark mark = points.IsSequence() && i < points.size() ? points[i].Mark() : world.mark();
     world.diag().error(mark, indexPath(world.at("target.points"), i),
-                       "is behind the camera at t = 0 (depth " + fmt(z_c) +
-                           " m along the optical axis); a known target must be in view at the start");
+                       why + "; a known target must be in view of the camera at the start");
   }
 }
 

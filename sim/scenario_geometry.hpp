@@ -1,8 +1,9 @@
 #pragma once
 // Checks of a scenario's geometry at t = 0 that the keys' own ranges cannot see: a moving
 // object starting inside a wall, an obstacle or another object (Box2D pushes them apart on
-// the first step, a jump no trajectory file shows), and a known-target point behind the
-// camera (the estimator is given a target it can never see). Internal to the scenario schema.
+// the first step, a jump no trajectory file shows), and a known-target point out of the
+// camera's view at t = 0 (behind it, outside the sensor's depth range or outside the image:
+// the estimator is given a target it cannot see). Internal to the scenario schema.
 
 #include <yaml-cpp/yaml.h>
 

@@ -196,6 +196,54 @@ TEST_CASE("a known target behind the camera is refused at its point", "[scenario
   CHECK(r.ok());
 }
 
+TEST_CASE("a known target outside the image or the sensor's depth range at t = 0 is refused at its point",
+          "[scenario][unit]") {
+  // kMinimal: static camera at (0, 0, 1.5) looking along +x, fx = fy = 500, 640 x 480,
+  // cx = 319.5, cy = 239.5, so world (x, y, z) has pixel u = 319.5 - 500 y / x,
+  // v = 239.5 - 500 (z - 1.5) / x and depth x. [3, 0, 1] is at (319.5, 322.8), well inside.
+  const auto withTarget = [](const std::string& second) {
+    return kMinimal + "  target:\n    points:\n      - [3, 0, 1]\n      - " + second + "\n";
+  };
+  // u = 319.5 - 500 * 2.5 / 3 = -97.2: left of the image.
+  sim::Diagnostic d = firstError(withTarget("[3, 2.5, 1.5]"));
+  INFO(sim::formatDiagnostic(d));
+  CHECK(d.path == "world.target.points[1]");
+  CHECK(d.line == 16);
+  CHECK(d.column == 9);
+  CHECK(d.message ==
+        "projects to pixel (-97.1667, 239.5) at t = 0, outside the 640 x 480 image: u must be in [-0.5, 639.5), v in "
+        "[-0.5, 479.5); a known target must be in view of the camera at the start");
+  // Below the image: v = 239.5 + 500 * 1.5 / 3 = 489.5.
+  CHECK(firstError(withTarget("[3, 0, 0]")).message.find("projects to pixel (319.5, 489.5)") != std::string::npos);
+  // Beyond max_depth (50 m by default), and nearer than min_depth (0.1 m).
+  d = firstError(withTarget("[60, 0, 1.5]"));
+  CHECK(d.message.find("is at depth 60 m along the optical axis at t = 0, outside the sensor's depth range [0.1, 50] m") !=
+        std::string::npos);
+  d = firstError(withTarget("[0.05, 0, 1.5]"));
+  CHECK(d.message.find("is at depth 0.05 m along the optical axis") != std::string::npos);
+  // The depth limits are the sensor's: a nearer max_depth refuses a point the default takes.
+  const sim::LoadResult at20 = sim::loadScenarioText(withTarget("[20, 0, 1.5]"), "probe.yaml");
+  INFO(allErrors(at20));
+  CHECK(at20.ok());
+  d = firstError(withTarget("[20, 0, 1.5]"), {"sensor.max_depth=15"});
+  CHECK(d.path == "world.target.points[1]");
+  CHECK(d.message.find("outside the sensor's depth range [0.1, 15] m") != std::string::npos);
+  // The margin counts: u = 319.5 - 500 * 1.887 / 3 = 5.0 is in the image, but not 10 px inside it.
+  const sim::LoadResult at5 = sim::loadScenarioText(withTarget("[3, 1.887, 1.5]"), "probe.yaml");
+  INFO(allErrors(at5));
+  CHECK(at5.ok());
+  d = firstError(withTarget("[3, 1.887, 1.5]"), {"sensor.margin_px=10"});
+  CHECK(d.message.find("outside the 640 x 480 image less its 10 px margin (sensor.margin_px): u must be in [9.5, 629.5)") !=
+        std::string::npos);
+  // Every point out of view gets its own error.
+  sim::LoadResult both;
+  REQUIRE_NOTHROW(both = sim::loadScenarioText(
+                      kMinimal + "  target:\n    points: [[3, 2.5, 1.5], [-1, 0, 1], [3, 0, 1]]\n", "probe.yaml"));
+  REQUIRE(both.errors.size() == 2);
+  CHECK(both.errors[0].path == "world.target.points[0]");
+  CHECK(both.errors[1].path == "world.target.points[1]");
+}
+
 TEST_CASE("a tab in the indentation is named as the cause of the syntax error", "[scenario][unit]") {
   // Issue "What a new user tripped over": yaml-cpp says "illegal map value" or the like and
   // nothing about the tab.

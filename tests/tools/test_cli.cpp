@@ -30,13 +30,72 @@ const std::string kScenarios = std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/";
 }  // namespace
 
 TEST_CASE("validate accepts every shipped scenario", "[cli][scenario]") {
-  for (const char* f : {"room_static.yaml", "room_walkers.yaml", "handshake.yaml", "straight.yaml", "bounce.yaml",
-                        "blind_spot.yaml", "start_moving.yaml", "wall_translate.yaml"}) {
-    const Result r = run("validate " + kScenarios + f);
-    INFO(r.out);
+  // Every file in scenarios/, so that a new one, or a new check, cannot leave one behind.
+  int count = 0;
+  for (const auto& e : fs::directory_iterator(kScenarios)) {
+    if (e.path().extension() != ".yaml") continue;
+    ++count;
+    const Result r = run("validate " + e.path().string());
+    INFO(e.path().string() << "\n" << r.out);
     CHECK(r.code == 0);
     CHECK(r.out.find(": ok") != std::string::npos);
   }
+  CHECK(count >= 10);
+}
+
+TEST_CASE("validate and run refuse a known target out of view and an object inside a wall, exit 2", "[cli][scenario]") {
+  const fs::path dir = scratch("geometry");
+  fs::create_directories(dir);
+  // A static camera at (0, 0, 1.5) looking along +x; the second target point is far left of
+  // the image (u = 319.5 - 500 * 2.5 / 3 = -97.2), the cart stands across the wall y = 1.
+  const std::string head =
+      "# probe\n"
+      "duration: 1\n"
+      "camera:\n"
+      "  intrinsics: {fx: 500, fy: 500, cx: 319.5, cy: 239.5, width: 640, height: 480}\n"
+      "  trajectory: {type: static, position: [0, 0, 1.5]}\n"
+      "world:\n"
+      "  points:\n"
+      "    - {type: volume, count: 100, min: [2, -2, 0], max: [6, 2, 2]}\n";
+  const fs::path target = dir / "target.yaml";
+  std::ofstream(target) << head
+                        << "  target:\n"
+                           "    points:\n"
+                           "      - [3, 0, 1]\n"
+                           "      - [3, 2.5, 1.5]\n";
+  const fs::path wall = dir / "wall.yaml";
+  std::ofstream(wall) << head
+                      << "  walls:\n"
+                         "    - {name: side, from: [-5, 1], to: [5, 1]}\n"
+                         "  objects:\n"
+                         "    - name: cart\n"
+                         "      shape: box\n"
+                         "      size: [0.8, 0.5]\n"
+                         "      position: [2, 0.9]\n"
+                         "      behaviour: {type: constant_velocity, velocity: [0.2, 0]}\n";
+  Result r = run("validate " + target.string());
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK(r.out.find(target.string() +
+                   ":12:9: error: world.target.points[1]: projects to pixel (-97.1667, 239.5) at t = 0, outside the "
+                   "640 x 480 image") != std::string::npos);
+  CHECK(r.out.find("a known target must be in view of the camera at the start") != std::string::npos);
+  r = run("validate " + wall.string());
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK(r.out.find(wall.string() + ":12:7: error: world.objects[0]: starts inside wall 0 ('side')") != std::string::npos);
+  // Every verb that loads a scenario refuses it the same way, and writes nothing.
+  for (const fs::path& f : {target, wall}) {
+    const fs::path out = dir / "out";
+    for (const std::string& verb : {"simulate", "run", "mc"}) {
+      r = run(verb + " " + f.string() + " --out " + out.string() + (verb == "mc" ? " --runs 2" : ""));
+      INFO(verb << " " << f << "\n" << r.out);
+      CHECK(r.code == 2);
+      CHECK(r.out.find(f.string() + ":12:") != std::string::npos);
+      CHECK_FALSE(fs::exists(out));
+    }
+  }
+  fs::remove_all(dir);
 }
 
 TEST_CASE("a typo gets file:line:column, the key path and a suggestion, exit 2, nothing written", "[cli][scenario]") {
