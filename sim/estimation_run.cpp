@@ -251,6 +251,29 @@ void writeRunDirectory(const Scenario& scenario, const RunResult& r, const std::
     for (const ClassifiedFeature& c : r.classification) f.printf("%s\n", classificationRow(c).c_str());
     f.close();
   }
+  if (r.trackers_recorded) {
+    // One row per tracker and frame (docs/output-formats.md, trackers.csv): the world estimate,
+    // its covariance as the 21 upper-triangle entries row by row, the truth and the NEES.
+    TextFile f(out.file("trackers.csv"));
+    f.printf("frame,t,id,object,finite,x,y,z,vx,vy,vz");
+    static const char* kName[6] = {"x", "y", "z", "vx", "vy", "vz"};
+    for (int i = 0; i < 6; ++i)
+      for (int k = i; k < 6; ++k) f.printf(",cov_%s_%s", kName[i], kName[k]);
+    f.printf(",true_x,true_y,true_z,true_vx,true_vy,true_vz,nees\n");
+    const auto cell = [&f](double v) {
+      if (std::isfinite(v)) f.printf(",%.17g", v); else f.printf(",");
+    };
+    for (const TrackerRecord& t : r.tracker_records) {
+      f.printf("%d,%.9f,%d,%d,%d", t.frame, t.t, t.id, t.object, t.finite ? 1 : 0);
+      for (int i = 0; i < 6; ++i) cell(t.y(i));
+      for (int i = 0; i < 6; ++i)
+        for (int k = i; k < 6; ++k) cell(t.P(i, k));
+      for (int i = 0; i < 6; ++i) cell(t.truth(i));
+      cell(t.nees);
+      f.printf("\n");
+    }
+    f.close();
+  }
   if (r.image) {
     writeFileAtomic(out.file("image_measurements.csv"), imageMeasurementsCsv(r.image_measurements));
     writeFileAtomic(out.file("image_tracks.csv"), imageTracksCsv(r.image_tracks));

@@ -67,6 +67,10 @@ struct RunResult {
   std::vector<int> final_landmark_object;               ///< -1 static, else object index
   std::vector<double> final_landmark_speed;             ///< true speed of each at the end [m/s]
   std::vector<TrackerTrace> watched;  ///< per frame, when RunOptions::watch_feature >= 0
+  /// RunOptions::record_trackers and an estimator with trackers: every tracker after every
+  /// scored frame (trackers.csv); `tracker_records` is then filled.
+  bool trackers_recorded = false;
+  std::vector<TrackerRecord> tracker_records;
   bool classified = false;       ///< estimator type `monoslambot`: `classification` is filled
   std::vector<ClassifiedFeature> classification;  ///< every classification record, with its truth
   double seconds = 0.0;          ///< filter time (predict + update) of the whole run [s]; not deterministic
@@ -80,6 +84,9 @@ struct RunOptions {
   std::uint64_t run = 0;                        ///< run index of the random streams
   std::function<void(int, int)> progress;       ///< (frames done, total), may be empty
   int watch_feature = -1;                       ///< feature id whose tracker is traced per frame (-1: none)
+  /// Keep every tracker's estimate, covariance, truth and NEES per frame (trackers.csv; `run`
+  /// and `replay`, not the runs of a batch: about 0.8 kB a tracker and frame).
+  bool record_trackers = false;
   std::function<void(const ImageFrameView&)> on_image_frame;  ///< image mode: called after each frame, may be empty
 };
 

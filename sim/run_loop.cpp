@@ -46,6 +46,10 @@ RunResult runFromSource(const Scenario& scenario, RunSource& source, const RunOp
   ImageSensor* image = source.imageSensor();
   r.image = image != nullptr;
   Scorer scorer(source, options.watch_feature);
+  if (options.record_trackers && est.tracksMovingFeatures()) {
+    r.trackers_recorded = true;
+    scorer.recordTrackers(&r.tracker_records);
+  }
 
   while (true) {
     const int index = source.frameIndex();

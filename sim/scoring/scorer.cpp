@@ -60,12 +60,21 @@ void Scorer::scoreTrackers(const slam::Estimator& estimator, const slam::Estimat
     const bool watched = e.id == watch_;
     if (watched) trace->tracked = true, trace->x = e.x, trace->finite = e.finite, trace->y = e.y, trace->P = e.P;
     int object = -1;
+    TrackerRecord* rec = nullptr;
+    if (records_) {
+      records_->emplace_back();
+      rec = &records_->back();
+      rec->frame = m->frame, rec->t = m->t, rec->id = e.id, rec->finite = e.finite;
+      if (e.finite) rec->y = e.y, rec->P = e.P;
+      if (truth_.feature(e.id, &y, &object)) rec->has_truth = true, rec->truth = y, rec->object = object;
+    }
     if (!e.finite || !truth_.feature(e.id, &y, &object)) continue;
     const slam::Vec6 err = y - e.y;
     bool ok = false;
     const double v = nees(err, e.P, &ok);
     if (watched) trace->truth = y, trace->nees = ok ? v : NAN;
     if (!ok) continue;
+    if (rec) rec->nees = v;
     m->tracker_nees_sum += v;
     ++m->trackers_scored;
     sp += err.head<3>().squaredNorm();

@@ -33,6 +33,21 @@ struct TrackerTrace {
   double nees = NAN;                   ///< 6 dof
 };
 
+/// One tracker after one frame, for trackers.csv (docs/output-formats.md): its world
+/// estimate and covariance, the truth of its feature and the NEES the scorer gave it.
+struct TrackerRecord {
+  int frame = 0;
+  double t = 0.0;
+  int id = -1;             ///< feature id the tracker follows
+  int object = -1;         ///< true moving object of the feature (-1: static or no truth)
+  bool finite = false;     ///< the tracker has a world estimate (not at infinity)
+  bool has_truth = false;  ///< the feature has a truth (`truth` is filled)
+  slam::Vec6 y = slam::Vec6::Constant(NAN);      ///< [p_w ; v_w] [m, m/s]
+  slam::Mat6 P = slam::Mat6::Constant(NAN);      ///< its covariance
+  slam::Vec6 truth = slam::Vec6::Constant(NAN);  ///< true [p_w ; v_w]
+  double nees = NAN;       ///< (truth - y)^T P^-1 (truth - y), 6 dof; NaN when not scored
+};
+
 class Scorer {
  public:
   /// watch_feature: feature id whose tracker is traced (-1: none).
@@ -44,6 +59,8 @@ class Scorer {
   /// estimator without one).
   std::optional<slam::CameraEstimate> scoreFrame(const slam::Estimator& estimator, const slam::Frame& input, int frame, FrameMetrics* m,
                   TrackerTrace* trace);
+  /// From now on, append one TrackerRecord per tracker and scored frame to *sink (null: stop).
+  void recordTrackers(std::vector<TrackerRecord>* sink) { records_ = sink; }
   /// The watched feature's measurement flag and truth where the tracker gave none.
   void finishTrace(const slam::Frame& measurements, TrackerTrace* trace) const;
 
@@ -59,6 +76,7 @@ class Scorer {
                      TrackerTrace* trace) const;
   const TruthSource& truth_;
   int watch_;
+  std::vector<TrackerRecord>* records_ = nullptr;
   std::map<std::pair<int, int>, ClassifiedFeature> window_truth_;  // (id, attempt) -> truth so far
 };
 

@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
+#include <vector>
 #include <string>
 
 namespace fs = std::filesystem;
@@ -332,5 +334,80 @@ TEST_CASE("a run folder's world.json holds the walls and obstacles, and the top 
   r = shell("/usr/bin/python3 " + kScript + " " + out.string());
   CHECK(r.code == 0);
   checkPng(out / "top_view.png");
+  fs::remove_all(out);
+}
+
+namespace {
+
+/// Rows of a CSV file split at commas (slambot's CSVs have no quoting), header first.
+std::vector<std::vector<std::string>> csvRows(const fs::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(p);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::size_t start = 0;
+    while (true) {
+      const std::size_t comma = line.find(',', start);
+      cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+int column(const std::vector<std::string>& header, const std::string& name) {
+  for (std::size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return static_cast<int>(i);
+  FAIL("no column " << name);
+  return -1;
+}
+
+}  // namespace
+
+TEST_CASE("plot: a MonoSLAMBOT run gets its trackers in the top view and a classification timeline",
+          "[plot][tools]") {
+  REQUIRE_PLOTTING();
+  const fs::path run = scratch("bot_run"), out = scratch("bot_out");
+  Result r = slambot("run " + kSource + "/scenarios/start_moving.yaml --set duration=5 --out " + run.string());
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  r = slambot("plot " + run.string() + " --out " + out.string());
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  for (const char* name : {"nees.png", "top_view.png", "pose_errors.png", "classification.png"}) checkPng(out / name);
+  CHECK(countPngs(out) == 4);
+
+  // What the top view drew, against trackers.csv: every tracker's paths, and an ellipse at
+  // every frame divisible by 15 where the tracker has a finite estimate.
+  const auto t = csvRows(run / "trackers.csv");
+  REQUIRE(t.size() > 1);
+  const int c_id = column(t[0], "id"), c_frame = column(t[0], "frame"), c_obj = column(t[0], "object"),
+            c_fin = column(t[0], "finite"), c_cov = column(t[0], "cov_x_x");
+  std::set<std::string> ids, on_objects;
+  int ellipses = 0;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    const auto& row = t[i];
+    ids.insert(row[static_cast<std::size_t>(c_id)]);
+    if (std::stoi(row[static_cast<std::size_t>(c_obj)]) >= 0) on_objects.insert(row[static_cast<std::size_t>(c_id)]);
+    if (row[static_cast<std::size_t>(c_fin)] == "1" && !row[static_cast<std::size_t>(c_cov)].empty() &&
+        std::stoi(row[static_cast<std::size_t>(c_frame)]) % 15 == 0)
+      ++ellipses;
+  }
+  CHECK(on_objects.size() > 0);
+  CHECK(ellipses > 0);
+  CHECK(r.out.find("top view      " + std::to_string(ids.size()) + " trackers (" + std::to_string(on_objects.size()) +
+                   " on moving objects), " + std::to_string(ellipses) + " 3-sigma ellipses (every 15 frames)") !=
+        std::string::npos);
+  // The timeline has one row per classified feature.
+  const auto c = csvRows(run / "classification.csv");
+  REQUIRE(c.size() > 1);
+  std::set<std::string> classified;
+  for (std::size_t i = 1; i < c.size(); ++i) classified.insert(c[i][0]);
+  CHECK(r.out.find("classification " + std::to_string(classified.size()) + " features, " +
+                   std::to_string(c.size() - 1) + " records") != std::string::npos);
+  fs::remove_all(run);
   fs::remove_all(out);
 }

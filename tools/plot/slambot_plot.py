@@ -5,7 +5,9 @@
     slambot_plot.py --self-test    check the chi-square quantiles against reference values
     slambot_plot.py --check-errors DIR   check the pose errors against the NEES in metrics.csv
 
-A run folder (`slambot run --out DIR`) gives nees.png, top_view.png and pose_errors.png; a
+A run folder (`slambot run --out DIR`) gives nees.png, top_view.png (with the trackers of
+trackers.csv when there is one) and pose_errors.png, and classification.png when it has a
+classification.csv; a
 Monte Carlo folder (has anees.csv and mc_summary.json) gives anees.png and, when per-run
 mean NEES values are found, nees_histogram.png; an observe folder observe.png, an observe
 sweep or a Monte Carlo sweep (`slambot mc --sweep`) sweep.png. Every input is read and checked before
@@ -150,9 +152,11 @@ def _parse_float(text, path, line_no, column):
         raise BadInput("%s:%d: column '%s': expected a number, got '%s'" % (path, line_no, column, text))
 
 
-def read_csv(path, required, optional=()):
+def read_csv(path, required, optional=(), empty_is_nan=False, text=()):
     """Columns of a one-header CSV by name: {name: list of float}. `required` columns must
-    be in the header, `optional` ones are read when present; others are ignored."""
+    be in the header, `optional` ones are read when present; others are ignored. With
+    `empty_is_nan` an empty cell is a missing value (nan); columns named in `text` are kept
+    as strings."""
     with open(path, "r", encoding="utf-8") as f:
         lines = f.read().splitlines()
     if not lines or not lines[0].strip():
@@ -172,7 +176,13 @@ def read_csv(path, required, optional=()):
         if len(fields) != len(header):
             raise BadInput("%s:%d: %d fields; expected %d as in the header" % (path, line_no, len(fields), len(header)))
         for c in wanted:
-            data[c].append(_parse_float(fields[index[c]].strip(), path, line_no, c))
+            cell = fields[index[c]].strip()
+            if c in text:
+                data[c].append(cell)
+            elif empty_is_nan and cell == "":
+                data[c].append(float("nan"))
+            else:
+                data[c].append(_parse_float(cell, path, line_no, c))
     return data
 
 
@@ -270,6 +280,11 @@ RUN_FILES = {
 }
 
 LANDMARK_COLUMNS = ["object", "converged", "x", "y", "z", "cov_xx", "cov_xy", "cov_yy", "true_x", "true_y", "true_z"]
+TRACKER_COLUMNS = ["frame", "t", "id", "object", "finite", "x", "y", "cov_x_x", "cov_x_y", "cov_y_y", "true_x", "true_y",
+                   "nees"]
+CLASSIFICATION_COLUMNS = ["id", "attempt", "truth", "first_frame", "last_frame", "decision_frame", "decision"]
+# The top view draws a tracker's 3-sigma ellipse at every k-th frame (frame % k == 0).
+TRACKER_ELLIPSE_EVERY = 15
 
 
 def load_run(folder):
@@ -283,7 +298,7 @@ def load_run(folder):
         raise BadInput("%s: %d lines whose times differ from the %d poses of %s; expected one line per estimated "
                        "pose" % (paths["est_cam_cov.txt"], cov.shape[0], run["est"].shape[0], paths["est_cam.tum"]))
     run["cov"] = cov
-    m = read_csv(paths["metrics.csv"], ["t", "nees_pose", "nees_position", "nees_orientation"])
+    m = read_csv(paths["metrics.csv"], ["t", "nees_pose", "nees_position", "nees_orientation"], ["frame"])
     run["metrics"] = {k: np.array(v) for k, v in m.items()}
     lm = read_csv(paths["landmarks.csv"], LANDMARK_COLUMNS, ["known"])
     run["landmarks"] = {k: np.array(v) for k, v in lm.items()}
@@ -291,6 +306,24 @@ def load_run(folder):
     run["summary"] = read_json(summary_path) if os.path.isfile(summary_path) else {}
     world_path = os.path.join(folder, "world.json")
     run["world"] = read_json(world_path) if os.path.isfile(world_path) else None
+    # Trackers (runs with trackers, `slambot run --out`) and classification (monoslambot).
+    trackers_path = os.path.join(folder, "trackers.csv")
+    run["trackers"] = None
+    if os.path.isfile(trackers_path):
+        tr = read_csv(trackers_path, TRACKER_COLUMNS, empty_is_nan=True)
+        run["trackers"] = {k: np.array(v) for k, v in tr.items()}
+    cls_path = os.path.join(folder, "classification.csv")
+    run["classification"] = None
+    if os.path.isfile(cls_path):
+        cl = read_csv(cls_path, CLASSIFICATION_COLUMNS, text=("truth", "decision"))
+        for k, v in cl.items():
+            cl[k] = np.array(v)
+        bad = [(i, d) for i, d in enumerate(cl["decision"]) if d not in ("static", "moving", "undecided")]
+        bad += [(i, d) for i, d in enumerate(cl["truth"]) if d not in ("static", "moving")]
+        if bad:
+            raise BadInput("%s:%d: '%s'; expected decision static, moving or undecided and truth static or moving" %
+                           (cls_path, bad[0][0] + 2, bad[0][1]))
+        run["classification"] = cl
     pairs = match_times(run["est"][:, 0], run["truth"][:, 0])
     if len(pairs) == 0:
         raise BadInput("%s: no pose at the times of %s; expected the same frame times" %
@@ -448,6 +481,144 @@ def _draw_world(ax, world):
         first = False
 
 
+def tracker_paths(T):
+    """Per tracker id (in order of first appearance): its rows of trackers.csv, its object
+    (the most frequent non-negative one, else -1) and the rows that get an ellipse."""
+    import numpy as np
+    out = []
+    ids, first = np.unique(T["id"], return_index=True)
+    for tid in ids[np.argsort(first)]:
+        rows = np.flatnonzero(T["id"] == tid)
+        rows = rows[np.argsort(T["frame"][rows], kind="stable")]
+        objects = T["object"][rows]
+        objects = objects[objects >= 0]
+        obj = int(np.bincount(objects.astype(int)).argmax()) if objects.size else -1
+        ok = (T["finite"][rows] > 0) & np.isfinite(T["x"][rows]) & np.isfinite(T["cov_x_x"][rows])
+        ell = rows[ok & (T["frame"][rows].astype(int) % TRACKER_ELLIPSE_EVERY == 0)]
+        out.append({"id": int(tid), "object": obj, "rows": rows, "ellipses": ell})
+    return out
+
+
+def _draw_trackers(ax, T):
+    """The true paths of the tracked features (solid, one colour per moving object; grey for a
+    tracked static feature) and the trackers' estimated paths (dashed) with their 3-sigma x-y
+    ellipses every TRACKER_ELLIPSE_EVERY frames. Returns a note for the title."""
+    import numpy as np
+    import matplotlib
+    cmap = matplotlib.colormaps["tab10"] if hasattr(matplotlib, "colormaps") else matplotlib.cm.get_cmap("tab10")
+    paths = tracker_paths(T)
+    objects = sorted({p["object"] for p in paths if p["object"] >= 0})
+    colour = {o: cmap((k + 4) % 10) for k, o in enumerate(objects)}
+    labelled = set()
+    ellipses = 0
+    for p in paths:
+        r = p["rows"]
+        c = colour.get(p["object"], "dimgray")
+        key = p["object"]
+        first = key not in labelled
+        labelled.add(key)
+        what = "object %d" % key if key >= 0 else "a static feature (tracked)"
+        ax.plot(T["true_x"][r], T["true_y"][r], color=c, lw=1.4, alpha=0.9,
+                label=("true path of tracked features on " + what) if first else None)
+        fin = r[(T["finite"][r] > 0) & np.isfinite(T["x"][r])]
+        ax.plot(T["x"][fin], T["y"][fin], color=c, lw=0.9, ls="--", alpha=0.8,
+                label=("tracker estimates, " + what) if first else None)
+        for i in p["ellipses"]:
+            ex, ey = _ellipse_xy(T["x"][i], T["y"][i], T["cov_x_x"][i], T["cov_x_y"][i], T["cov_y_y"][i])
+            if np.all(np.isfinite(ex)):
+                ax.plot(ex, ey, color=c, lw=0.6, alpha=0.6)
+                ellipses += 1
+    on_objects = sum(1 for p in paths if p["object"] >= 0)
+    print("top view      %d trackers (%d on moving objects), %d 3-sigma ellipses (every %d frames)" %
+          (len(paths), on_objects, ellipses, TRACKER_ELLIPSE_EVERY))
+    return "%d trackers, 3-sigma ellipses every %d frames" % (len(paths), TRACKER_ELLIPSE_EVERY)
+
+
+def classification_spans(cl, last_frame):
+    """Per classified feature: its truth and the spans (state, frame_from, frame_to) of its
+    records: undecided from a record's first frame to its decision (or to its last frame when
+    it has none), then the decision until the next attempt starts or the run ends."""
+    import numpy as np
+    feats = {}
+    order = np.lexsort((cl["attempt"], cl["id"]))
+    for i in order:
+        feats.setdefault(int(cl["id"][i]), []).append(i)
+    out = []
+    for fid, recs in feats.items():
+        spans, truth = [], []
+        for k, i in enumerate(recs):
+            start = int(cl["first_frame"][i])
+            end = int(cl["first_frame"][recs[k + 1]]) if k + 1 < len(recs) else last_frame + 1
+            truth.append((str(cl["truth"][i]), start, end))
+            dec = str(cl["decision"][i])
+            if dec == "undecided" or cl["decision_frame"][i] < 0:
+                spans.append(("undecided", start, min(end, int(cl["last_frame"][i]) + 1)))
+            else:
+                df = int(cl["decision_frame"][i])
+                spans.append(("undecided", start, df))
+                spans.append((dec, df, end))
+        out.append({"id": fid, "spans": spans, "truth": truth,
+                    "moving": any(t[0] == "moving" for t in truth)})
+    out.sort(key=lambda f: (not f["moving"], f["id"]))
+    return out
+
+
+def plot_classification(run, plt):
+    """One row per classified feature against time: the classifier's state (undecided, static,
+    moving) as a bar, the truth label of each record as a thin strip under it."""
+    import numpy as np
+    cl = run["classification"]
+    m = run["metrics"]
+    t_of = m["t"]
+    frames = m["frame"].astype(int) if "frame" in m else np.arange(len(t_of))
+    last = int(frames.max()) if frames.size else 0
+    t_at = np.full(last + 2, np.nan)
+    t_at[frames] = t_of
+    dt = np.median(np.diff(t_of)) if t_of.size > 1 else 1.0
+    t_at[last + 1] = t_at[last] + dt
+    feats = classification_spans(cl, last)
+    n = len(feats)
+    fig, ax = plt.subplots(figsize=(10, min(2.5 + 0.12 * n, 16)))
+    colour = {"undecided": "silver", "static": "tab:blue", "moving": "tab:red"}
+    truth_colour = {"static": "lightsteelblue", "moving": "lightcoral"}
+    for row, f in enumerate(feats):
+        y = n - 1 - row
+        for state, a, b in f["spans"]:
+            if b > a:
+                ax.broken_barh([(t_at[a], t_at[b] - t_at[a])], (y - 0.1, 0.5), color=colour[state], lw=0)
+        for state, a, b in f["truth"]:
+            if b > a:
+                ax.broken_barh([(t_at[a], t_at[b] - t_at[a])], (y - 0.4, 0.22), color=truth_colour[state], lw=0)
+    for state in ("undecided", "static", "moving"):
+        ax.barh([], [], color=colour[state], label="decided " + state if state != "undecided" else "undecided")
+    for state in ("static", "moving"):
+        ax.barh([], [], color=truth_colour[state], label="truth: " + state + " (thin strip)")
+    moving_rows = sum(1 for f in feats if f["moving"])
+    if 0 < moving_rows < n:
+        ax.axhline(n - moving_rows - 0.5, color="black", lw=0.6)
+    step = max(1, n // 40)
+    ax.set_yticks([n - 1 - r for r in range(0, n, step)])
+    ax.set_yticklabels([str(feats[r]["id"]) for r in range(0, n, step)], fontsize=7)
+    ax.set_ylim(-0.6, n - 0.4)
+    ax.set_xlim(t_at[0], t_at[last + 1])
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("feature id (truth moving above the line, static below)")
+    s = run["summary"].get("classification", {}).get("first", {})
+    fa = s.get("false_alarm", {})
+    note = "%d features, %d records" % (n, len(cl["id"]))
+    if s:
+        def f3(v):
+            return "n/a" if v is None else "%.3f" % v
+        note += "; first decisions: precision %s, recall %s, false alarms %s of %s" % (
+            f3(s.get("precision")), f3(s.get("recall")), fa.get("alarms", "?"), fa.get("static_decided", "?"))
+    ax.set_title(_title(run, "Classification timeline") + "\n" + note, fontsize=10)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, framealpha=0.85)
+    ax.grid(True, axis="x", alpha=0.3)
+    fig.tight_layout()
+    print("classification %d features, %d records" % (n, len(cl["id"])))
+    return fig
+
+
 def plot_top_view(run, plt):
     import numpy as np
     truth, est, L = run["truth"], run["est"], run["landmarks"]
@@ -463,6 +634,10 @@ def plot_top_view(run, plt):
     # unconverged estimates (depth still unknown) do not shrink everything else to a dot.
     xs = [truth[:, 1], est[:, 1], L["true_x"][np.isfinite(L["true_x"])], L["x"][finite & converged]]
     ys = [truth[:, 2], est[:, 2], L["true_y"][np.isfinite(L["true_y"])], L["y"][finite & converged]]
+    T = run.get("trackers")
+    if T is not None and T["id"].size:
+        xs.append(T["true_x"])
+        ys.append(T["true_y"])
     xs, ys = np.concatenate(xs), np.concatenate(ys)
     xs, ys = xs[np.isfinite(xs)], ys[np.isfinite(ys)]
     x0, x1, y0, y1 = xs.min(), xs.max(), ys.min(), ys.max()
@@ -493,6 +668,7 @@ def plot_top_view(run, plt):
         ax.plot([L["true_x"][i], L["x"][i]], [L["true_y"][i], L["y"][i]], color="gray", lw=0.5, alpha=0.6)
     outside = np.count_nonzero(finite & ((L["x"] < x0) | (L["x"] > x1) | (L["y"] < y0) | (L["y"] > y1)))
     ax.plot([], [], color="gray", lw=0.7, label="3-sigma x-y ellipse")
+    tracker_note = _draw_trackers(ax, T) if T is not None and T["id"].size else None
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal", adjustable="datalim")
@@ -501,6 +677,8 @@ def plot_top_view(run, plt):
     note = "final map: %d features" % len(L["x"])
     if outside:
         note += ", %d estimates outside the view" % outside
+    if tracker_note:
+        note += "; " + tracker_note
     ax.set_title(_title(run, "Top view (world x-y)") + "\n" + note, fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8, framealpha=0.85)
@@ -1243,6 +1421,8 @@ def main(argv):
         else:
             figures = [("nees", plot_nees(data, plt)), ("top_view", plot_top_view(data, plt)),
                        ("pose_errors", plot_pose_errors(data, plt))]
+            if data.get("classification") is not None and data["classification"]["id"].size:
+                figures.append(("classification", plot_classification(data, plt)))
         written = write_all(figures, out_dir, plt)
     except OSError as e:
         sys.stderr.write("slambot plot: %s\n" % e)

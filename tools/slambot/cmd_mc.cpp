@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "cli_common.hpp"
+#include "run_report.hpp"
 #include "sim/mc_sweep.hpp"
 #include "sim/montecarlo.hpp"
 #include "sim/output_dir.hpp"
@@ -113,6 +114,8 @@ void printSummary(const nlohmann::json& j, const std::string& dir) {
     std::printf("tracker RMSE  position %s m, velocity %s m/s\n", num(j["tracker_rmse"]["position_m"], "%.4f").c_str(),
                 num(j["tracker_rmse"]["velocity_mps"], "%.4f").c_str());
   }
+  if (j.contains("classification") && j["classification"].is_object() && j["classification"].contains("first"))
+    cli::printClassification(j["classification"], j["classification"].value("runs", 0));
   std::printf("NIS per dof   %7s   (over %lld dof in %s run-frames)\n", num(j["nis"]["per_dof"]).c_str(),
               j["nis"]["dof"].get<long long>(), ofPlanned(j["nis"]["run_frames"], cov["run_frames_planned"]).c_str());
   std::printf("ANEES         pooled over runs and frames; 'frames inside': fraction of frames whose ANEES is in\n"

@@ -35,6 +35,7 @@ int runReplay(const ReplayArgs& a) {
   }
   sim::RunOptions o;
   o.run = rs.run;
+  o.record_trackers = !a.out.empty();  // trackers.csv
   cli::Progress progress("replay " + s.name + ": frame");
   o.progress = [&](int d, int t) { progress(d, t); };
   sim::RunResult r;

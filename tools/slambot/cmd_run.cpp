@@ -27,6 +27,7 @@ int runRun(const RunArgs& a) {
   cli::checkResources("this run", sim::estimateRun(s, !a.out.empty()), a.allow_large);
   sim::RunOptions o;
   o.run = static_cast<std::uint64_t>(a.run);
+  o.record_trackers = !a.out.empty();  // trackers.csv
   cli::Progress progress("run " + s.name + ": frame");
   o.progress = [&](int d, int t) { progress(d, t); };
   const sim::RunResult r = sim::runEstimator(s, o);

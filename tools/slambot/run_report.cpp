@@ -17,7 +17,27 @@ std::string num(const nlohmann::json& v, const char* fmt = "%.3f") {
   return b;
 }
 
+std::string count(const nlohmann::json& v) { return v.is_null() ? "n/a" : std::to_string(v.get<long long>()); }
+
 }  // namespace
+
+void printClassification(const nlohmann::json& cls, int runs) {
+  std::printf("classifier    %s, alpha %s%s; precision and recall of 'moving' over decided records
+",
+              cls.value("method", std::string("?")).c_str(), num(cls["alpha"], "%g").c_str(),
+              runs > 0 ? (", pooled over " + std::to_string(runs) + " runs").c_str() : "");
+  for (const char* view : {"first", "final"}) {
+    const auto& v = cls[view];
+    const auto& fa = v["false_alarm"];
+    std::printf("  %-11s precision %s, recall %s, false alarms %s (%s of %s static decided; 95%% CI [%s, %s], alpha "
+                "%s), undecided %s of %s records
+",
+                view, num(v["precision"]).c_str(), num(v["recall"]).c_str(), num(fa["rate"], "%.4f").c_str(),
+                count(fa["alarms"]).c_str(), count(fa["static_decided"]).c_str(), num(fa["ci95"][0], "%.4f").c_str(),
+                num(fa["ci95"][1], "%.4f").c_str(), fa["alpha_inside"].get<bool>() ? "inside" : "outside",
+                num(v["undecided_share"]).c_str(), count(v["records"]).c_str());
+  }
+}
 
 void printRunReport(const sim::Scenario& s, const sim::RunResult& r, const nlohmann::json& j) {
   const long long run = static_cast<long long>(r.run);
@@ -55,6 +75,17 @@ void printRunReport(const sim::Scenario& s, const sim::RunResult& r, const nlohm
   else if (j.contains("sim3_aligned"))
     std::printf("Sim(3) ATE    %s m RMSE (scale %s)\n", num(j["sim3_aligned"]["position_m"]["rmse"], "%.4f").c_str(),
                 num(j["sim3_aligned"]["scale"], "%.4f").c_str());
+  // Trackers: the mean NEES over every scored tracker-frame of the run (its ANEES), and RMSE.
+  if (j.contains("trackers")) {
+    const long long tn = n["tracker_values"].get<long long>();
+    if (tn > 0)
+      std::printf("tracker ANEES %s (6 dof, over %lld tracker-frames), RMSE position %s m, velocity %s m/s\n",
+                  num(n["tracker"]).c_str(), tn, num(j["tracker_rmse"]["position_m"], "%.4f").c_str(),
+                  num(j["tracker_rmse"]["velocity_mps"], "%.4f").c_str());
+    else
+      std::printf("tracker ANEES n/a (no tracker was scored)\n");
+  }
+  if (j.contains("classification")) printClassification(j["classification"]);
   std::printf("final map     %d features, %d converged, %d on moving objects\n",
               j["final_map"]["landmarks"].get<int>(), j["final_map"]["converged"].get<int>(),
               j["final_map"]["on_moving_objects"].get<int>());
