@@ -1,6 +1,6 @@
 # wall_translate: the camera translates at constant velocity (0.3 m/s, no hand-shake) in
-# front of one textured wall and the floor, with a known target spanning depth. The motion
-# is exactly what the constant-velocity model assumes, so the process noise can be tiny and
+# front of one textured wall and the floor, with a known target of six points on the wall.
+# The motion is exactly what the constant-velocity model assumes, so the process noise can be tiny and
 # what remains is the map: the scene where the world-form inverse scaling point drifts from
 # consistent within seconds while the anchored one and inverse depth do not.
 # For: MonoSLAM landmark-parametrization comparisons (docs/results.md).
@@ -12,11 +12,12 @@ camera:
   frame_rate: 30
   trajectory: {type: linear, position: [-1, 0, 1.2], yaw_deg: 90, velocity: [0.3, 0, 0]}
 world:
-  # Six points on the wall and four on the floor.
+  # Six points on the wall. (Until issue 17 the list also held four floor points, at depths 1
+  # and 2 m, that this level camera at 1.2 m never sees: v = 840 and 540 px in a 480 px
+  # image for the whole run; `slambot validate` now refuses a target out of view.)
   target:
     points: [[-0.5, 2.95, 0.8], [0.0, 2.95, 0.8], [0.5, 2.95, 0.8],
-             [-0.5, 2.95, 1.5], [0.0, 2.95, 1.5], [0.5, 2.95, 1.5],
-             [-0.4, 1.0, 0.0], [0.4, 1.0, 0.0], [-0.8, 2.0, 0.0], [0.8, 2.0, 0.0]]
+             [-0.5, 2.95, 1.5], [0.0, 2.95, 1.5], [0.5, 2.95, 1.5]]
     sigma_mm: 1.0
   walls:
     - {name: north, from: [4, 3], to: [-4, 3]}

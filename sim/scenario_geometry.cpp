@@ -103,11 +103,12 @@ void checkWorldGeometry(MapReader& world, const Scenario& s) {
     }
   }
 
-  // The known target must be in view at the first frame: each point seen by the projection
-  // sensor's own rule (depth along the optical axis in [min_depth, max_depth], then its
-  // noise-free pixel inside the image by margin_px), from the base trajectory's pose at t = 0,
-  // ignoring jitter (a per-run draw), occlusion, dropout and noise. A camera on a body depends
-  // on the world's first step: not checked.
+  // The known target must be in view at the first frame: each point's depth along the optical
+  // axis in the sensor's [min_depth, max_depth] and its noise-free pixel inside the image,
+  // from the base trajectory's pose at t = 0. Jitter (a per-run draw), occlusion, dropout,
+  // noise and the sensor's margin_px are left out (a point in the margin band is in the image;
+  // docs/scenario-format.md says why). A camera on a body depends on the world's first step:
+  // not checked.
   if (w.target.points.empty() || s.camera.trajectory.type == TrajectoryConfig::Type::Body) return;
   const slam::SE3 T_wc = makeBaseTrajectory(s.camera.trajectory)->at(0.0).T_wc;
   const slam::Pinhole& cam = s.camera.intrinsics;
@@ -124,12 +125,10 @@ void checkWorldGeometry(MapReader& world, const Scenario& s) {
             fmt(sensor.min_depth) + ", " + fmt(sensor.max_depth) + "] m (sensor.min_depth, sensor.max_depth)";
     } else {
       const Eigen::Vector2d uv = slam::project(cam, p_c);
-      if (!slam::inImage(cam, uv, sensor.margin))
+      if (!slam::inImage(cam, uv))
         why = "projects to pixel (" + fmt(uv.x()) + ", " + fmt(uv.y()) + ") at t = 0, outside the " +
-              std::to_string(cam.width) + " x " + std::to_string(cam.height) + " image" +
-              (sensor.margin > 0 ? " less its " + fmt(sensor.margin) + " px margin (sensor.margin_px)" : std::string()) +
-              ": u must be in [" + fmt(-0.5 + sensor.margin) + ", " + fmt(cam.width - 0.5 - sensor.margin) +
-              "), v in [" + fmt(-0.5 + sensor.margin) + ", " + fmt(cam.height - 0.5 - sensor.margin) + ")";
+              std::to_string(cam.width) + " x " + std::to_string(cam.height) + " image: u must be in [-0.5, " +
+              fmt(cam.width - 0.5) + "), v in [-0.5, " + fmt(cam.height - 0.5) + ")";
     }
     if (why.empty()) continue;
     const YAML::Mark mark = points.IsSequence() && i < points.size() ? points[i].Mark() : world.mark();

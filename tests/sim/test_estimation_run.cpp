@@ -157,7 +157,7 @@ TEST_CASE("a run's files are deterministic to the byte, timing.json aside", "[mo
 TEST_CASE("inverse scaling features start anchored and become the world form once linear; the world form from the first pixel is inconsistent",
           "[monoslam][statistical]") {
   // scenarios/wall_translate.yaml: constant velocity in front of a wall and the floor, a
-  // target spanning depth, small process noise, one new feature a frame; 20 runs (run
+  // target of six points on the wall, small process noise, one new feature a frame; 20 runs (run
   // indices 0-19, seed 1). The default (anchored) keeps the camera ANEES inside its two-sided
   // 99.9% band at frames 30, 60 and 90 (size 0.1% per check); the world form from the first
   // pixel (anchored: false), which freezes w r_wc at the prior mean, spends most of frames

@@ -554,7 +554,7 @@ TEST_CASE("slambot eval: bad files give file:line, exit 2 and no JSON; a good ru
   CHECK(j["rpe_rotation"]["n"] == 49);
 
   // An estimate with every orientation yawed by 3 degrees in the world: rotation APE 3 deg in
-  // the text table and in the JSON, rotation RPE 0.
+  // the text table and in the JSON, rotation RPE 0 (the relative rotations are unchanged).
   {
     std::ofstream yawed(dir / "yawed.tum");
     yawed.precision(17);
@@ -570,7 +570,11 @@ TEST_CASE("slambot eval: bad files give file:line, exit 2 and no JSON; a good ru
   INFO(r.out);
   REQUIRE(r.code == 0);
   CHECK(r.out.find("APE [m]      APE [deg]        RPE [m]      RPE [deg]") != std::string::npos);
-  CHECK(r.out.find("\nrmse           0.000000       3.000000       0.000000       0.000000\n") != std::string::npos);
+  // (The translation RPE is not 0: the estimate's relative translations are expressed in its
+  // turned camera frames.)
+  const std::size_t rmse_at = r.out.find("\nrmse           0.000000       3.000000 ");
+  REQUIRE(rmse_at != std::string::npos);
+  CHECK(r.out.substr(rmse_at + 1, r.out.find('\n', rmse_at + 1) - rmse_at - 1).substr(53) == "       0.000000");
   const auto jy = nlohmann::json::parse(readAll(json));
   CHECK(jy["ape_rotation"]["rmse"].get<double>() == Approx(3.0).epsilon(1e-9));
   CHECK(jy["ape_rotation"]["max"].get<double>() == Approx(3.0).epsilon(1e-9));

@@ -228,13 +228,13 @@ TEST_CASE("a known target outside the image or the sensor's depth range at t = 0
   d = firstError(withTarget("[20, 0, 1.5]"), {"sensor.max_depth=15"});
   CHECK(d.path == "world.target.points[1]");
   CHECK(d.message.find("outside the sensor's depth range [0.1, 15] m") != std::string::npos);
-  // The margin counts: u = 319.5 - 500 * 1.887 / 3 = 5.0 is in the image, but not 10 px inside it.
-  const sim::LoadResult at5 = sim::loadScenarioText(withTarget("[3, 1.887, 1.5]"), "probe.yaml");
+  // The sensor's margin is not applied: u = 319.5 - 500 * 1.887 / 3 = 5.0 is in the image, and
+  // stays accepted with a 10 px margin (it is in view; the sensor measures it once it is 10 px in).
+  const sim::LoadResult at5 = sim::loadScenarioText(withTarget("[3, 1.887, 1.5]"), "probe.yaml", {"sensor.margin_px=10"});
   INFO(allErrors(at5));
   CHECK(at5.ok());
-  d = firstError(withTarget("[3, 1.887, 1.5]"), {"sensor.margin_px=10"});
-  CHECK(d.message.find("outside the 640 x 480 image less its 10 px margin (sensor.margin_px): u must be in [9.5, 629.5)") !=
-        std::string::npos);
+  // Just outside the right border: u = 319.5 + 500 * 1.95 / 3 = 644.5.
+  CHECK(firstError(withTarget("[3, -1.95, 1.5]")).message.find("projects to pixel (644.5, 239.5)") != std::string::npos);
   // Every point out of view gets its own error.
   sim::LoadResult both;
   REQUIRE_NOTHROW(both = sim::loadScenarioText(

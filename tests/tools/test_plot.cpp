@@ -371,7 +371,7 @@ TEST_CASE("plot: a MonoSLAMBOT run gets its trackers in the top view and a class
           "[plot][tools]") {
   REQUIRE_PLOTTING();
   const fs::path run = scratch("bot_run"), out = scratch("bot_out");
-  Result r = slambot("run " + kSource + "/scenarios/start_moving.yaml --set duration=5 --out " + run.string());
+  Result r = slambot("run " + kSource + "/scenarios/blind_spot.yaml --set duration=6 --out " + run.string());
   INFO(r.out);
   REQUIRE(r.code == 0);
   r = slambot("plot " + run.string() + " --out " + out.string());

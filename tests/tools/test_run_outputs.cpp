@@ -95,11 +95,11 @@ std::string classificationLine(const nlohmann::json& v, const char* view) {
 
 TEST_CASE("run prints tracker ANEES and classification as in summary.json; trackers.csv gives back each NEES",
           "[cli][scenario]") {
-  // start_moving: MonoSLAMBOT (classifier and trackers) on two walkers, 5 s of it.
+  // blind_spot: MonoSLAMBOT (classifier and trackers on the true camera) with two walkers, 6 s.
   const fs::path dir = scratch("run");
   const fs::path out = dir / "run";
-  const std::string set = " --set duration=5";
-  const Result r = run("run " + kScenarios + "start_moving.yaml --out " + out.string() + set);
+  const std::string set = " --set duration=6";
+  const Result r = run("run " + kScenarios + "blind_spot.yaml --out " + out.string() + set);
   INFO(r.out);
   REQUIRE(r.code == 0);
   const nlohmann::json j = nlohmann::json::parse(slurp(out / "summary.json"));
@@ -172,7 +172,7 @@ TEST_CASE("run prints tracker ANEES and classification as in summary.json; track
 
   // replay of the simulated folder writes the same trackers.csv, byte for byte.
   const fs::path sim = dir / "sim", rep = dir / "replay";
-  REQUIRE(run("simulate " + kScenarios + "start_moving.yaml --out " + sim.string() + set).code == 0);
+  REQUIRE(run("simulate " + kScenarios + "blind_spot.yaml --out " + sim.string() + set).code == 0);
   const Result rr = run("replay " + sim.string() + " --out " + rep.string());
   INFO(rr.out);
   REQUIRE(rr.code == 0);
@@ -196,7 +196,7 @@ TEST_CASE("mc prints the pooled classification summary as in mc_summary.json", "
   const fs::path dir = scratch("mc");
   const fs::path out = dir / "mc";
   const Result r =
-      run("mc " + kScenarios + "start_moving.yaml --runs 2 --jobs 2 --out " + out.string() + " --set duration=4");
+      run("mc " + kScenarios + "blind_spot.yaml --runs 2 --jobs 2 --out " + out.string() + " --set duration=4");
   INFO(r.out);
   REQUIRE(r.code == 0);
   const nlohmann::json j = nlohmann::json::parse(slurp(out / "mc_summary.json"));

@@ -499,39 +499,55 @@ def tracker_paths(T):
     return out
 
 
-def _draw_trackers(ax, T):
+def _draw_trackers(ax, T, view):
     """The true paths of the tracked features (solid, one colour per moving object; grey for a
-    tracked static feature) and the trackers' estimated paths (dashed) with their 3-sigma x-y
-    ellipses every TRACKER_ELLIPSE_EVERY frames. Returns a note for the title."""
+    tracker of a static feature) and the trackers' estimated paths (dashed) with their 3-sigma
+    x-y ellipses every TRACKER_ELLIPSE_EVERY frames (faint where longer than half the view).
+    `view` is (x0, x1, y0, y1). Returns a note for the title."""
     import numpy as np
     import matplotlib
     cmap = matplotlib.colormaps["tab10"] if hasattr(matplotlib, "colormaps") else matplotlib.cm.get_cmap("tab10")
+    x0, x1, y0, y1 = view
+    long_axis = 0.25 * max(x1 - x0, y1 - y0)  # semi-axis: the ellipse spans half the view
     paths = tracker_paths(T)
     objects = sorted({p["object"] for p in paths if p["object"] >= 0})
     colour = {o: cmap((k + 4) % 10) for k, o in enumerate(objects)}
     labelled = set()
-    ellipses = 0
+    ellipses = skipped = 0
     for p in paths:
         r = p["rows"]
         c = colour.get(p["object"], "dimgray")
         key = p["object"]
         first = key not in labelled
         labelled.add(key)
-        what = "object %d" % key if key >= 0 else "a static feature (tracked)"
-        ax.plot(T["true_x"][r], T["true_y"][r], color=c, lw=1.4, alpha=0.9,
-                label=("true path of tracked features on " + what) if first else None)
+        true_label = "true path of a tracked feature on object %d" % key if key >= 0 else \
+            "true position of a tracked static feature"
+        est_label = "its tracker's estimates (dashed), 3-sigma ellipses" if key >= 0 else \
+            "trackers' estimates of static features"
         fin = r[(T["finite"][r] > 0) & np.isfinite(T["x"][r])]
-        ax.plot(T["x"][fin], T["y"][fin], color=c, lw=0.9, ls="--", alpha=0.8,
-                label=("tracker estimates, " + what) if first else None)
+        ax.plot(T["x"][fin], T["y"][fin], color=c, lw=0.9, ls="--", alpha=0.7, zorder=3,
+                label=est_label if first else None)
         for i in p["ellipses"]:
-            ex, ey = _ellipse_xy(T["x"][i], T["y"][i], T["cov_x_x"][i], T["cov_x_y"][i], T["cov_y_y"][i])
-            if np.all(np.isfinite(ex)):
-                ax.plot(ex, ey, color=c, lw=0.6, alpha=0.6)
-                ellipses += 1
+            C = np.array([[T["cov_x_x"][i], T["cov_x_y"][i]], [T["cov_x_y"][i], T["cov_y_y"][i]]])
+            if not np.all(np.isfinite(C)):
+                continue
+            ellipses += 1
+            # An ellipse longer than half the view (a tracker whose depth is still uncertain) is
+            # drawn faint, so that it shows the uncertainty without hiding the paths.
+            long_one = 3.0 * math.sqrt(max(np.linalg.eigvalsh(C).max(), 0.0)) > long_axis
+            skipped += 1 if long_one else 0
+            ex, ey = _ellipse_xy(T["x"][i], T["y"][i], C[0, 0], C[0, 1], C[1, 1])
+            ax.plot(ex, ey, color=c, lw=0.4 if long_one else 0.8, alpha=0.12 if long_one else 0.7, zorder=3)
+        ax.plot(T["true_x"][r], T["true_y"][r], color="white", lw=4.0, alpha=0.9, zorder=4)
+        ax.plot(T["true_x"][r], T["true_y"][r], color=c, lw=2.0, alpha=0.95, zorder=5,
+                label=true_label if first else None)
     on_objects = sum(1 for p in paths if p["object"] >= 0)
-    print("top view      %d trackers (%d on moving objects), %d 3-sigma ellipses (every %d frames)" %
-          (len(paths), on_objects, ellipses, TRACKER_ELLIPSE_EVERY))
-    return "%d trackers, 3-sigma ellipses every %d frames" % (len(paths), TRACKER_ELLIPSE_EVERY)
+    print("top view      %d trackers (%d on moving objects), %d 3-sigma ellipses (every %d frames), "
+          "%d of them longer than half the view (faint)" % (len(paths), on_objects, ellipses, TRACKER_ELLIPSE_EVERY, skipped))
+    note = "%d trackers, 3-sigma ellipses every %d frames" % (len(paths), TRACKER_ELLIPSE_EVERY)
+    if skipped:
+        note += " (%d longer than half the view: faint)" % skipped
+    return note
 
 
 def classification_spans(cl, last_frame):
@@ -589,10 +605,10 @@ def plot_classification(run, plt):
         for state, a, b in f["truth"]:
             if b > a:
                 ax.broken_barh([(t_at[a], t_at[b] - t_at[a])], (y - 0.4, 0.22), color=truth_colour[state], lw=0)
-    for state in ("undecided", "static", "moving"):
-        ax.barh([], [], color=colour[state], label="decided " + state if state != "undecided" else "undecided")
-    for state in ("static", "moving"):
-        ax.barh([], [], color=truth_colour[state], label="truth: " + state + " (thin strip)")
+    from matplotlib.patches import Patch
+    handles = [Patch(color=colour[k], label=("decided " + k) if k != "undecided" else "undecided")
+               for k in ("undecided", "static", "moving")]
+    handles += [Patch(color=truth_colour[k], label="truth: %s (thin strip)" % k) for k in ("static", "moving")]
     moving_rows = sum(1 for f in feats if f["moving"])
     if 0 < moving_rows < n:
         ax.axhline(n - moving_rows - 0.5, color="black", lw=0.6)
@@ -612,7 +628,7 @@ def plot_classification(run, plt):
         note += "; first decisions: precision %s, recall %s, false alarms %s of %s" % (
             f3(s.get("precision")), f3(s.get("recall")), fa.get("alarms", "?"), fa.get("static_decided", "?"))
     ax.set_title(_title(run, "Classification timeline") + "\n" + note, fontsize=10)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, framealpha=0.85)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, framealpha=0.85)
     ax.grid(True, axis="x", alpha=0.3)
     fig.tight_layout()
     print("classification %d features, %d records" % (n, len(cl["id"])))
@@ -668,7 +684,7 @@ def plot_top_view(run, plt):
         ax.plot([L["true_x"][i], L["x"][i]], [L["true_y"][i], L["y"][i]], color="gray", lw=0.5, alpha=0.6)
     outside = np.count_nonzero(finite & ((L["x"] < x0) | (L["x"] > x1) | (L["y"] < y0) | (L["y"] > y1)))
     ax.plot([], [], color="gray", lw=0.7, label="3-sigma x-y ellipse")
-    tracker_note = _draw_trackers(ax, T) if T is not None and T["id"].size else None
+    tracker_note = _draw_trackers(ax, T, (x0, x1, y0, y1)) if T is not None and T["id"].size else None
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal", adjustable="datalim")

@@ -22,16 +22,15 @@ std::string count(const nlohmann::json& v) { return v.is_null() ? "n/a" : std::t
 }  // namespace
 
 void printClassification(const nlohmann::json& cls, int runs) {
-  std::printf("classifier    %s, alpha %s%s; precision and recall of 'moving' over decided records
-",
-              cls.value("method", std::string("?")).c_str(), num(cls["alpha"], "%g").c_str(),
-              runs > 0 ? (", pooled over " + std::to_string(runs) + " runs").c_str() : "");
+  const std::string method = cls.contains("method") ? cls["method"].get<std::string>() + ", " : std::string();
+  const std::string pooled = runs > 0 ? ", pooled over " + std::to_string(runs) + " runs" : std::string();
+  std::printf("classifier    %salpha %s%s; precision and recall of 'moving' over decided records\n", method.c_str(),
+              num(cls["alpha"], "%g").c_str(), pooled.c_str());
   for (const char* view : {"first", "final"}) {
     const auto& v = cls[view];
     const auto& fa = v["false_alarm"];
     std::printf("  %-11s precision %s, recall %s, false alarms %s (%s of %s static decided; 95%% CI [%s, %s], alpha "
-                "%s), undecided %s of %s records
-",
+                "%s), undecided %s of %s records\n",
                 view, num(v["precision"]).c_str(), num(v["recall"]).c_str(), num(fa["rate"], "%.4f").c_str(),
                 count(fa["alarms"]).c_str(), count(fa["static_decided"]).c_str(), num(fa["ci95"][0], "%.4f").c_str(),
                 num(fa["ci95"][1], "%.4f").c_str(), fa["alpha_inside"].get<bool>() ? "inside" : "outside",
