@@ -439,6 +439,15 @@ TEST_CASE("KITTI 00 ORB-SLAM vs ground truth: invariants and evo-equivalent figu
   REQUIRE(m100);
   CHECK(m100->rpe.n == 36);
   CHECK(m100->rpe.rmse == Approx(1.1071813998773081).epsilon(tol));
+  // Rotation angles [deg], against an independent numpy computation (acos of the trace of each
+  // KITTI matrix after projection onto SO(3) by SVD, as evo's scipy conversion does; on the
+  // raw rows acos is off by 2.5% for the 0.05-degree steps of the RPE).
+  CHECK(none->ape_rotation.rmse == Approx(1.6095587106294282).epsilon(tol));
+  CHECK(se3->ape_rotation.rmse == Approx(0.7563005166369291).epsilon(tol));
+  CHECK(se3->ape_rotation.median == Approx(0.5278913641246572).epsilon(tol));
+  CHECK(sim3->ape_rotation.rmse == Approx(se3->ape_rotation.rmse).epsilon(1e-12));  // scale turns nothing
+  CHECK(none->rpe_rotation.rmse == Approx(0.11497352125139915).epsilon(tol));
+  CHECK(se3->rpe_rotation.max == Approx(2.1966154069418633).epsilon(tol));
 }
 
 TEST_CASE("TUM fr2/desk ORB-SLAM mono keyframes vs ground truth: association, sim3, figures", "[eval][scenario]") {
@@ -487,6 +496,13 @@ TEST_CASE("TUM fr2/desk ORB-SLAM mono keyframes vs ground truth: association, si
   REQUIRE(m05);
   CHECK(m05->rpe.n == 22);
   CHECK(m05->rpe.rmse == Approx(0.012093966798255473).epsilon(tol));
+  // Rotation angles [deg] against an independent numpy computation (acos of the trace).
+  CHECK(none->ape_rotation.rmse == Approx(119.04975432875243).epsilon(tol));
+  CHECK(se3->ape_rotation.rmse == Approx(0.8990557469367777).epsilon(tol));
+  CHECK(se3->ape_rotation.max == Approx(1.3727157571732471).epsilon(tol));
+  CHECK(sim3->ape_rotation.median == Approx(0.8560428315988204).epsilon(tol));
+  CHECK(none->rpe_rotation.rmse == Approx(0.38709138324781583).epsilon(tol));
+  CHECK(sim3->rpe_rotation.n == 117);
 }
 
 TEST_CASE("slambot eval: bad files give file:line, exit 2 and no JSON; a good run writes JSON", "[eval][cli]") {
