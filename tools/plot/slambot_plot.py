@@ -511,7 +511,9 @@ def _draw_trackers(ax, T, view):
     long_axis = 0.25 * max(x1 - x0, y1 - y0)  # semi-axis: the ellipse spans half the view
     paths = tracker_paths(T)
     objects = sorted({p["object"] for p in paths if p["object"] >= 0})
-    colour = {o: cmap((k + 4) % 10) for k, o in enumerate(objects)}
+    # tab10 colours not used by the rest of the top view first (green, pink, olive, brown).
+    order = [2, 6, 8, 5, 1, 9, 0, 3, 4, 7]
+    colour = {o: cmap(order[k % 10]) for k, o in enumerate(objects)}
     labelled = set()
     ellipses = skipped = 0
     for p in paths:
@@ -520,10 +522,14 @@ def _draw_trackers(ax, T, view):
         key = p["object"]
         first = key not in labelled
         labelled.add(key)
-        true_label = "true path of a tracked feature on object %d" % key if key >= 0 else \
-            "true position of a tracked static feature"
-        est_label = "its tracker's estimates (dashed), 3-sigma ellipses" if key >= 0 else \
-            "trackers' estimates of static features"
+        true_label = "true paths of the tracked features on object %d" % key if key >= 0 else \
+            "true positions of tracked static features"
+        est_label = "  its trackers' estimates (dashed), 3-sigma ellipses" if key >= 0 else \
+            "  their trackers' estimates (dashed), 3-sigma ellipses"
+        # The true path is drawn on top (zorder) but first, so that its legend entry comes first.
+        ax.plot(T["true_x"][r], T["true_y"][r], color="white", lw=4.0, alpha=0.9, zorder=4)
+        ax.plot(T["true_x"][r], T["true_y"][r], color=c, lw=2.0, alpha=0.95, zorder=5,
+                label=true_label if first else None)
         fin = r[(T["finite"][r] > 0) & np.isfinite(T["x"][r])]
         ax.plot(T["x"][fin], T["y"][fin], color=c, lw=0.9, ls="--", alpha=0.7, zorder=3,
                 label=est_label if first else None)
@@ -538,9 +544,6 @@ def _draw_trackers(ax, T, view):
             skipped += 1 if long_one else 0
             ex, ey = _ellipse_xy(T["x"][i], T["y"][i], C[0, 0], C[0, 1], C[1, 1])
             ax.plot(ex, ey, color=c, lw=0.4 if long_one else 0.8, alpha=0.12 if long_one else 0.7, zorder=3)
-        ax.plot(T["true_x"][r], T["true_y"][r], color="white", lw=4.0, alpha=0.9, zorder=4)
-        ax.plot(T["true_x"][r], T["true_y"][r], color=c, lw=2.0, alpha=0.95, zorder=5,
-                label=true_label if first else None)
     on_objects = sum(1 for p in paths if p["object"] >= 0)
     print("top view      %d trackers (%d on moving objects), %d 3-sigma ellipses (every %d frames), "
           "%d of them longer than half the view (faint)" % (len(paths), on_objects, ellipses, TRACKER_ELLIPSE_EVERY, skipped))
