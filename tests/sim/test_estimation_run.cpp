@@ -154,7 +154,7 @@ TEST_CASE("a run's files are deterministic to the byte, timing.json aside", "[mo
   fs::remove_all(b);
 }
 
-TEST_CASE("inverse scaling features start anchored and become the world form once linear; the world form from the first pixel is inconsistent",
+TEST_CASE("inverse scaling features start anchored and become the world form once linear, and the world form from the first pixel is inconsistent",
           "[monoslam][statistical]") {
   // scenarios/wall_translate.yaml: constant velocity in front of a wall and the floor, a
   // target of six points on the wall, small process noise, one new feature a frame; 20 runs (run

@@ -99,7 +99,7 @@ TEST_CASE("the innovation health check passes the committed room_static runs", "
   }
 }
 
-TEST_CASE("the health window, NIS alpha and gated share are scenario keys; window 0 turns the check off", "[scenario][health]") {
+TEST_CASE("the health window, NIS alpha and gated share are scenario keys, and window 0 turns the check off", "[scenario][health]") {
   const nlohmann::json off = healthOf({"duration=2", "sensor.pixel_sigma_px=1e-6", "estimator.health.window=0"});
   CHECK(off["outcome"] == "ok");
   CHECK(off["innovation_test"].is_null());
@@ -115,7 +115,7 @@ TEST_CASE("the health window, NIS alpha and gated share are scenario keys; windo
   CHECK(sim::formatDiagnostic(bad.errors[0]).find("window") != std::string::npos);  // the closest key
 }
 
-TEST_CASE("mc counts inconsistent runs beside diverged ones; --fail-on-inconsistent exits 3", "[cli][montecarlo][health]") {
+TEST_CASE("mc counts inconsistent runs beside diverged ones, and --fail-on-inconsistent exits 3", "[cli][montecarlo][health]") {
   const fs::path d = fs::temp_directory_path() / ("slambot_health_mc_" + std::to_string(::getpid()));
   fs::remove_all(d);
   const std::string args =

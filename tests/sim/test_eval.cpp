@@ -206,7 +206,7 @@ TEST_CASE("rotation angle: exact at 0, tiny, 90 and 180 degrees", "[eval][unit]"
   CHECK(rotationAngleDeg(slam::so3Exp(slam::Vec3(0.3, -0.4, 1.2))) == Approx(1.3 * 180.0 / M_PI).epsilon(1e-13));
 }
 
-TEST_CASE("rotation APE of a constant rotation offset is its angle; a yaw drift gives RPE per step",
+TEST_CASE("rotation APE of a constant rotation offset is its angle, and a yaw drift gives RPE per step",
           "[eval][unit]") {
   const Trajectory ref = makeTrajectory(120);
   EvalOptions opt;
@@ -307,7 +307,7 @@ TEST_CASE("association searches from the shorter trajectory, nearest stamp withi
   CHECK(a.ref_index == std::vector<std::size_t>{3});
 }
 
-TEST_CASE("readers: TUM with comments, KITTI rows; errors name file:line and what was expected", "[eval][unit]") {
+TEST_CASE("readers: TUM with comments, KITTI rows, and errors that name file:line and what was expected", "[eval][unit]") {
   const fs::path dir = scratch("readers");
   {
     std::ofstream(dir / "ok.tum") << "# t tx ty tz qx qy qz qw\n\n1.0 1 2 3 0 0 0 1\n2.0\t4 5 6 0 0 0.7071068 0.7071068\r\n";
@@ -342,7 +342,7 @@ TEST_CASE("readers: TUM with comments, KITTI rows; errors name file:line and wha
   fs::remove_all(dir);
 }
 
-TEST_CASE("kitti_t: the time then 3x4 rows, times must increase; kittiLine reads back exactly", "[eval][unit]") {
+TEST_CASE("kitti_t: the time then 3x4 rows, times must increase, and kittiLine reads back exactly", "[eval][unit]") {
   const fs::path dir = scratch("kitti_t");
   {
     std::ofstream(dir / "ok.txt") << "0 1 0 0 5 0 1 0 6 0 0 1 7\n0.1038752 1 0 0 8 0 1 0 6 0 0 1 7\n";
@@ -505,7 +505,7 @@ TEST_CASE("TUM fr2/desk ORB-SLAM mono keyframes vs ground truth: association, si
   CHECK(sim3->rpe_rotation.n == 117);
 }
 
-TEST_CASE("slambot eval: bad files give file:line, exit 2 and no JSON; a good run writes JSON", "[eval][cli]") {
+TEST_CASE("slambot eval: bad files give file:line, exit 2 and no JSON, and a good run writes JSON", "[eval][cli]") {
   const fs::path dir = scratch("cli");
   const Trajectory traj = makeTrajectory(50);
   {

@@ -593,7 +593,7 @@ TEST_CASE("the hash ignores comments and layout", "[scenario][unit]") {
   CHECK(sim::scenarioHash(*c.scenario) != h);
 }
 
-TEST_CASE("estimator.trackers: type bot turns them on with the known camera; sections and mistakes", "[scenario][unit]") {
+TEST_CASE("estimator.trackers: type bot turns them on with the known camera, sections and mistakes", "[scenario][unit]") {
   SECTION("type bot") {
     const sim::LoadResult r = sim::loadScenarioText(kMinimal + "estimator:\n  type: bot\n", "t.yaml");
     INFO(allErrors(r));

@@ -54,7 +54,7 @@ TEST_CASE("vislam in a scenario: dead reckoning and localisation are consistent 
   }
 }
 
-TEST_CASE("vislam in a scenario: the stereo pair and a velocity IMU are asked for by name; keys checked", "[vislam][scenario]") {
+TEST_CASE("vislam in a scenario: the stereo pair and a velocity IMU are asked for by name, keys checked", "[vislam][scenario]") {
   sim::Scenario s = loop({"duration=1", "sensors=[]"});
   CHECK_THROWS_WITH(sim::runEstimator(s, sim::RunOptions{}), Catch::Contains("needs an IMU with 'output: velocity'"));
   // A scenario without the pair (an empty `stereo:` section is a pair with the defaults).

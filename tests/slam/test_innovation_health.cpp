@@ -83,7 +83,7 @@ TEST_CASE("windowed gate test: a window where the gate rejected most measurement
   CHECK_FALSE(off.report().inconsistent());
 }
 
-TEST_CASE("windowed NIS test: the bound is the chi-square quantile of the window's dof; frames without dof are not tested",
+TEST_CASE("windowed NIS test: the bound is the chi-square quantile of the window's dof, and frames without dof are not tested",
           "[unit][health]") {
   InnovationHealthOptions o;
   o.window = 3;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -257,4 +258,27 @@ TEST_CASE("every command reports a failure in one form, 'slambot <verb>: <what>'
   for (const char* suffix : {"_shard", "_np", "_merged", "_r"}) CHECK_FALSE(fs::exists(mine.string() + suffix));
   fs::remove_all(mine);
   fs::remove_all(tum);
+}
+
+TEST_CASE("every test name survives ctest: no semicolon, no leading dashes", "[cli][unit]") {
+  // catch_discover_tests hands each name to CMake, which splits a list at ';': the two halves
+  // match no test, Catch runs nothing and exits 0, and ctest reports the test as passed. Eleven
+  // tests were skipped that way before this check (issue 17). A leading "--" is read as an
+  // option. (Catch's spec characters ',', '[' and ']' are escaped by catch_discover_tests.)
+  char self[4096] = {};
+  const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
+  REQUIRE(n > 0);
+  // (Catch2 v2 exits with the number of names listed, so the exit code says nothing here.)
+  const Result r = slambot_test::runShell("'" + std::string(self) + "' --list-test-names-only");
+  std::istringstream names(r.out);
+  std::string name;
+  int count = 0;
+  while (std::getline(names, name)) {
+    if (name.empty()) continue;
+    ++count;
+    INFO(name);
+    CHECK(name.find(';') == std::string::npos);
+    CHECK(name.rfind("--", 0) != 0);
+  }
+  CHECK(count > 100);
 }

@@ -93,7 +93,7 @@ std::string classificationLine(const nlohmann::json& v, const char* view) {
 
 }  // namespace
 
-TEST_CASE("run prints tracker ANEES and classification as in summary.json; trackers.csv gives back each NEES",
+TEST_CASE("run prints tracker ANEES and classification as in summary.json, and trackers.csv gives back each NEES",
           "[cli][scenario]") {
   // blind_spot: MonoSLAMBOT (classifier and trackers on the true camera) with two walkers, 6 s.
   const fs::path dir = scratch("run");
