@@ -144,6 +144,11 @@ estimator:
     # The right-invariant error (docs/vislam.md, "Error forms"): with the body form the map's
     # turnover (landmarks leave after 10 frames unseen) makes SLAM's pose NEES 486 on run 0.
     error_form: invariant
+    # Anchored inverse depth: XYZ landmarks 20-40 m away are far from Gaussian (depth sd 10-15 %)
+    # and made SLAM overconfident (pose ANEES 8.36, 18 % of frames in band over 20 runs); with
+    # them and the trapezoidal twist, 6.96 and 71 % (docs/vislam.md, "Anchored inverse-depth landmarks").
+    landmarks: anchored_inverse_depth
+    twist_integration: trapezoid
     max_landmarks: 200
     drop_after_frames: 10
     grid: [16, 8]

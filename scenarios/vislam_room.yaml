@@ -59,6 +59,10 @@ estimator:
   vislam:
     mode: slam
     error_form: invariant
+    # As vislam_loop (docs/vislam.md): 50 runs, 99.5 % / 93.5 % of frames in band at seeds 1 / 2
+    # (XYZ landmarks with the hold: 100 % / 91.3 %).
+    landmarks: anchored_inverse_depth
+    twist_integration: trapezoid
     max_landmarks: 100
     drop_after_frames: 10
     max_depth: 20

@@ -562,6 +562,11 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
     v->choice<TI>("twist_integration", o.twist_integration, {{"hold", TI::Hold}, {"trapezoid", TI::Trapezoid}});
     using F = slam::VislamErrorForm;
     v->choice<F>("error_form", o.error_form, {{"body", F::Body}, {"invariant", F::Invariant}});
+    if (o.landmarks == slam::VislamLandmarks::AnchoredInverseDepth && o.error_form == F::Body) {
+      const std::string key = v->get("landmarks") ? "landmarks" : "error_form";
+      v->diag().error(v->get(key).Mark(), v->at(key),
+                      "landmarks anchored_inverse_depth needs error_form invariant (set landmarks: xyz for the body form)");
+    }
     if (auto w = v->section("process_noise")) {
       double lin = 0.0, ang = 0.0;
       const bool l = w->number("linear_velocity_density", lin, atLeast(0), Need::Required);

@@ -72,6 +72,11 @@ TEST_CASE("vislam in a scenario: the stereo pair and a velocity IMU are asked fo
   CHECK(errorsOf({"estimator.vislam.mode=slammy"}).find("did you mean 'slam'") != std::string::npos);
   CHECK(errorsOf({"estimator.vislam.grid=[0, 4]"}).find("estimator.vislam.grid") != std::string::npos);
   CHECK(errorsOf({"estimator.vislam.max_landmarks=3000"}).find("max_landmarks") != std::string::npos);
+  CHECK(errorsOf({"estimator.vislam.error_form=body"}).find("estimator.vislam.landmarks: landmarks anchored_inverse_depth needs error_form invariant") !=
+        std::string::npos);
+  CHECK(errorsOf({"estimator.vislam.error_form=body", "estimator.vislam.landmarks=xyz"}).empty());
+  CHECK(errorsOf({"estimator.vislam.twist_integration=midpoint"}).find("twist_integration") != std::string::npos);
+  CHECK(errorsOf({"estimator.vislam.update_iterations=0"}).find("update_iterations") != std::string::npos);
   CHECK(errorsOf({"estimator.vislam.process_noise={linear_velocity_density: 0.1}"}).find("angular_velocity_density") !=
         std::string::npos);
   // The summary says what fixes the gauge.
@@ -125,17 +130,23 @@ TEST_CASE("vislam SLAM, invariant form, on the hand-held vislam_room: pose ANEES
   // two-sided 95% band of 4 runs is asserted >= 0.8 (frames are correlated; 50 runs in the
   // [slow] case below), and the body form, whose unobservable directions gain information,
   // is shown to fall below the invariant form on the same runs.
-  const auto inv = poseBand(room({"duration=10"}), 1, 4);
-  const auto body = poseBand(room({"duration=10", "estimator.vislam.error_form=body"}), 1, 4);
-  INFO("invariant: " << inv.first << " of frames in band, ANEES " << inv.second << "; body: " << body.first << ", "
-                     << body.second);
+  // The committed settings (anchored inverse-depth landmarks, trapezoidal twist), then the two
+  // error forms with XYZ landmarks and the hold (the body form has no anchored landmarks).
+  const auto committed = poseBand(room({"duration=10"}), 1, 4);
+  const std::string xyz = "estimator.vislam.landmarks=xyz", hold = "estimator.vislam.twist_integration=hold";
+  const auto inv = poseBand(room({"duration=10", xyz, hold}), 1, 4);
+  const auto body = poseBand(room({"duration=10", xyz, hold, "estimator.vislam.error_form=body"}), 1, 4);
+  INFO("committed: " << committed.first << " of frames in band, ANEES " << committed.second << "; invariant xyz: "
+                     << inv.first << ", " << inv.second << "; body xyz: " << body.first << ", " << body.second);
+  CHECK(committed.first >= 0.8);
   CHECK(inv.first >= 0.8);
   CHECK(body.second > inv.second);
 }
 
 TEST_CASE("vislam SLAM on vislam_room over 50 runs: >= 90% of frames in the 95% band at two seeds", "[vislam][scenario][statistical][slow]") {
-  // Measured (slambot mc, 50 runs, 601 frames): seed 1 100% of frames in band, ANEES 6.09;
-  // seed 2 91.3%, 6.56 (band [5.08, 7.00]). Body form at seed 1: 16.5%, 7.58.
+  // Measured (slambot mc, 50 runs, 601 frames, band [5.08, 7.00]), committed settings: seed 1
+  // 99.5% of frames in band, ANEES 6.19; seed 2 93.5%, 6.50. XYZ landmarks with the hold:
+  // 100% / 6.09 and 91.3% / 6.56; body form (XYZ) at seed 1: 16.5%, 7.58.
   for (std::uint64_t seed : {1u, 2u}) {
     const auto b = poseBand(room({}), seed, 50);
     INFO("seed " << seed << ": " << b.first << " of frames in band, ANEES " << b.second);

@@ -118,6 +118,11 @@ TEST_CASE("slambot vislam refuses bad input by name, exit 2, nothing written", "
   CHECK(r.code == 2);
   CHECK(r.out.find("refusals.npz") != std::string::npos);
   CHECK_FALSE(fs::exists(out));
+  r = run("vislam " + kCut + " --error-form body --out " + out.string());
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK(r.out.find("--error-form body needs --landmarks xyz") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
 }
 
 TEST_CASE("on KITTI 07 VI-SLAM ends nearer the ground truth than dead reckoning", "[cli][vislam][scenario]") {

@@ -82,7 +82,9 @@ void BM_VislamFrame(benchmark::State& state) {
 
 // The whole KITTI 07 drive (0027.npz, 1106 frames) as `slambot vislam` runs it (invariant
 // form, at most 200 landmarks, W from the data, 1.5 px), filter time per frame; the baseline
-// in the same run is one dense product of the full state's size (606 x 606 times 606 x 606).
+// in the same run is one dense product of the XYZ state's size (606 x 606 times 606 x 606).
+// Arg 1: the defaults of `slambot vislam` (anchored inverse-depth landmarks, trapezoidal twist;
+// their state also holds the anchors); arg 0: XYZ landmarks and the hold.
 void BM_VislamKitti07(benchmark::State& state) {
   const std::string path = SLAMBOT_SOURCE_DIR "/../shared/external/vislam/0027.npz";
   if (!std::filesystem::exists(path)) {
@@ -95,6 +97,10 @@ void BM_VislamKitti07(benchmark::State& state) {
   o.filter.max_depth = 60.0;
   o.filter.W = sim::estimateVelocityNoise(data).W();
   o.pixel_sigma = 1.5;
+  if (state.range(0) == 1) {
+    o.filter.landmarks = slam::VislamLandmarks::AnchoredInverseDepth;
+    o.filter.twist_integration = slam::VislamTwistIntegration::Trapezoid;
+  }
   const int n = 6 + 3 * o.filter.max_landmarks;
   const double product_ms = 1e3 * denseProductSeconds(n, n, n);
   double filter_s = 0.0;
@@ -114,6 +120,6 @@ void BM_VislamKitti07(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_VislamKitti07)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_VislamKitti07)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_VislamFrame)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

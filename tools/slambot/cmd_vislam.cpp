@@ -21,6 +21,9 @@ struct VislamArgs {
   std::string fej = "on";
   std::string error_form = "invariant";
   std::string cam_t_imu = "mixed";
+  std::string landmarks = "anchored_inverse_depth";  // KITTI 07: APE 7.32 m against 8.55 m with xyz (docs/vislam.md)
+  std::string twist = "trapezoid";  // the course velocities are 10 Hz: the hold error is large in turns
+  int iterations = 1;
   bool force = false;
 };
 
@@ -35,6 +38,12 @@ int runVislam(const VislamArgs& a) {
   o.filter.gate_alpha = a.gate_alpha;
   o.filter.first_estimate_jacobians = a.fej == "on";
   o.filter.error_form = a.error_form == "invariant" ? slam::VislamErrorForm::Invariant : slam::VislamErrorForm::Body;
+  if (a.error_form == "body" && a.landmarks == "anchored_inverse_depth")
+    throw std::invalid_argument("--error-form body needs --landmarks xyz (anchored inverse-depth landmarks are defined "
+                                "with the invariant error form's world-frame anchor errors)");
+  o.filter.landmarks = a.landmarks == "anchored_inverse_depth" ? slam::VislamLandmarks::AnchoredInverseDepth : slam::VislamLandmarks::Xyz;
+  o.filter.twist_integration = a.twist == "trapezoid" ? slam::VislamTwistIntegration::Trapezoid : slam::VislamTwistIntegration::Hold;
+  o.filter.update_iterations = a.iterations;
   o.pixel_sigma = a.pixel_sigma;
   o.cam_t_imu = a.cam_t_imu == "rigid" ? sim::VislamRunOptions::CamTImu::Rigid : sim::VislamRunOptions::CamTImu::Mixed;
   o.frames = a.frames;
@@ -126,6 +135,17 @@ const cli::RegisterCommand kVislam(37, [](CLI::App& app) -> std::function<int()>
                  "A cam_T_imu file's extrinsic: mixed (rotation IMU to camera, translation the camera in the IMU frame) or "
                  "rigid (a rigid transform, inverted); docs/vislam.md")
       ->check(CLI::IsMember({"mixed", "rigid"}))
+      ->capture_default_str();
+  c->add_option("--landmarks", a->landmarks,
+                 "Landmark parametrization: xyz, or anchored_inverse_depth (needs --error-form invariant; docs/vislam.md)")
+      ->check(CLI::IsMember({"xyz", "anchored_inverse_depth"}))
+      ->capture_default_str();
+  c->add_option("--twist", a->twist,
+                 "Twist between two velocity samples: hold (the earlier one) or trapezoid (their mean; docs/vislam.md)")
+      ->check(CLI::IsMember({"hold", "trapezoid"}))
+      ->capture_default_str();
+  c->add_option("--iterations", a->iterations, "Gauss-Newton iterations of each frame's update (1: the EKF)")
+      ->check(CLI::Range(1, 50))
       ->capture_default_str();
   c->add_flag("--force", a->force, "Replace an existing output folder once the new one is complete");
   return [a, c]() { return *c ? runVislam(*a) : -1; };
