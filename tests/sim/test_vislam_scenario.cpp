@@ -153,3 +153,29 @@ TEST_CASE("vislam SLAM on vislam_room over 50 runs: >= 90% of frames in the 95% 
     CHECK(b.first >= 0.9);
   }
 }
+
+TEST_CASE("vislam SLAM on vislam_loop over 50 runs: >= 90% of frames in the 95% band at two seeds", "[vislam][scenario][statistical][slow]") {
+  // The issue's bar on the vehicle scenario. Measured (slambot mc, 50 runs, 401 frames, band
+  // [5.08, 7.00], anchored inverse depth, trapezoid): seed 1 93.0% of frames in band, ANEES
+  // 6.16; seed 2 82.8%, 6.46 (the frames above the band are 50-125, the first lap's east
+  // street and corner, position). Known to fail at seed 2 (docs/vislam.md).
+  for (std::uint64_t seed : {1u, 2u}) {
+    const auto b = poseBand(loop({}), seed, 50);
+    INFO("seed " << seed << ": " << b.first << " of frames in band, ANEES " << b.second);
+    CHECK(b.first >= 0.9);
+  }
+}
+
+TEST_CASE("vislam localisation on the known map over 50 runs: >= 90% of frames in the 95% band, both scenarios, two seeds", "[vislam][scenario][statistical][slow]") {
+  // Measured (slambot mc --set estimator.vislam.mode=localize, 50 runs): vislam_loop 95.8% /
+  // 96.5% of frames in band (ANEES 6.00 / 6.03) at seeds 1 / 2; vislam_room 95.0% / 95.5%
+  // (6.01 / 6.04).
+  for (std::uint64_t seed : {1u, 2u}) {
+    for (const bool vehicle : {true, false}) {
+      const std::vector<std::string> o = {"estimator.vislam.mode=localize"};
+      const auto b = poseBand(vehicle ? loop(o) : room(o), seed, 50);
+      INFO((vehicle ? "vislam_loop" : "vislam_room") << ", seed " << seed << ": " << b.first << " of frames in band, ANEES " << b.second);
+      CHECK(b.first >= 0.9);
+    }
+  }
+}
