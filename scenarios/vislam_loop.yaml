@@ -152,6 +152,10 @@ estimator:
     max_landmarks: 200
     drop_after_frames: 10
     grid: [16, 8]
-    max_depth: 40
+    # Above the sensor's own 40 m (+ noise): a cut on the *measured* disparity at the depth where
+    # the sensor stops keeps the points whose noise made them look nearer and drops the others,
+    # a selection bias (50 runs at 40 m: 93.0 % / 82.8 % of frames in band at seeds 1 / 2; at
+    # 100 m: 99.8 % / 99.8 %; docs/vislam.md).
+    max_depth: 100
   # The prior of the IMU pose at t = 0 (the filter's gauge).
   initial: {sigma_position_mm: 1, sigma_orientation_deg: 0.05}

@@ -156,9 +156,9 @@ TEST_CASE("vislam SLAM on vislam_room over 50 runs: >= 90% of frames in the 95% 
 
 TEST_CASE("vislam SLAM on vislam_loop over 50 runs: >= 90% of frames in the 95% band at two seeds", "[vislam][scenario][statistical][slow]") {
   // The issue's bar on the vehicle scenario. Measured (slambot mc, 50 runs, 401 frames, band
-  // [5.08, 7.00], anchored inverse depth, trapezoid): seed 1 93.0% of frames in band, ANEES
-  // 6.16; seed 2 82.8%, 6.46 (the frames above the band are 50-125, the first lap's east
-  // street and corner, position). Known to fail at seed 2 (docs/vislam.md).
+  // [5.08, 7.00], the committed settings: anchored inverse depth, trapezoid, max_depth 100 m):
+  // seed 1 99.8% of frames in band, ANEES 5.88; seed 2 99.8%, 6.23. With the filter's cut at
+  // the sensor's 40 m (a selection on the measured disparity): 93.0% and 82.8%.
   for (std::uint64_t seed : {1u, 2u}) {
     const auto b = poseBand(loop({}), seed, 50);
     INFO("seed " << seed << ": " << b.first << " of frames in band, ANEES " << b.second);
