@@ -226,7 +226,8 @@ class VislamEkf : public Estimator {
   const SE3& imuPose() const { return T_wi_; }
   Mat6 imuCovariance() const;
   /// The whole covariance of the filter's error [xi ; dm_1 .. dm_N] in its error form
-  /// (dim() x dim()), landmarks in stateIds() order.
+  /// (dim() x dim()), landmarks in stateIds() order. With anchored landmarks the blocks are
+  /// the pose, then anchors (6) and landmarks (psi, 3) in the order they were added.
   Eigen::MatrixXd covariance() const;
 
   /// Ids of the landmarks in the state, in state order.
@@ -236,7 +237,7 @@ class VislamEkf : public Estimator {
   const VislamLinearisation& linearisation() const { return lin_; }
   /// Rejections since the start.
   const VislamRejections& rejectedTotal() const { return rejected_total_; }
-  /// Tangent dimension of the state (6 + 3 x landmarks in the state).
+  /// Tangent dimension of the state (6 + 3 x landmarks in the state + 6 x anchors).
   int dim() const { return n_; }
   bool diverged() const { return !divergence_.empty(); }
   const std::string& divergence() const { return divergence_; }
