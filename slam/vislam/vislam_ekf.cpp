@@ -392,9 +392,7 @@ SE3 VislamEkf::correctedAnchor(int anchor, const Eigen::VectorXd& dx) const {
 }
 
 Vec3 VislamEkf::correctedLandmark(int slot, const Eigen::VectorXd& dx) const {
-  const Slot& sl = slots_[static_cast<std::size_t>(slot)];
-  if (sl.anchor >= 0) return anchoredPoint(correctedAnchor(sl.anchor, dx), correctedPsi(slot, dx));
-  const Vec3& m = sl.m_w;
+  const Vec3& m = slots_[static_cast<std::size_t>(slot)].m_w;
   const Vec3 dm = dx.segment<3>(offsetOf(slot));
   if (!invariant()) return m + dm;
   // The group exponential of SE_{1+N}(3): m <- Exp(dphi) m + Jl(dphi) dm.

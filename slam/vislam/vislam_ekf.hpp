@@ -1,13 +1,14 @@
 #pragma once
 // The visual-inertial EKF on SE(3) (docs/vislam.md, "The estimator"): the IMU pose T_wi on
 // SE(3), perturbed on the right in the Lie algebra, predicted with the body twist [v_b ; w_b]
-// held over each interval, and world-frame XYZ landmarks updated with rectified stereo pixels.
-// One state layout [xi (6) ; m_1 .. m_N (3 each)] serves four modes: dead reckoning, localisation
-// on a known map, mapping on known poses, and joint SLAM with a bounded map (at most
-// max_landmarks in the state; one not fused for drop_after_frames frames leaves it, its estimate
-// kept for the output map). A frame's accepted measurements are fused in one stacked update
-// whose cross-covariances P H^T and innovation covariance S come from the pose block and one
-// landmark block per measurement, never from a dense H.
+// held over each interval (or integrated with the mean of two samples), and landmarks (world-frame
+// XYZ, or anchored inverse depth with the anchor poses in the state) updated with rectified
+// stereo pixels. One state layout [xi (6) ; m_1 .. m_N (3 each)] (plus 6 per anchor) serves four
+// modes: dead reckoning, localisation on a known map, mapping on known poses, and joint SLAM
+// with a bounded map (at most max_landmarks in the state; one not fused for drop_after_frames
+// frames leaves it, its estimate kept for the output map). A frame's accepted measurements are
+// fused in one stacked update whose cross-covariances P H^T and innovation covariance S come
+// from the blocks each measurement touches (pose, landmark, anchor), never from a dense H.
 
 #include <Eigen/Core>
 #include <map>
@@ -273,7 +274,7 @@ class VislamEkf : public Estimator {
   /// The pose and landmarks moved by the error-coordinate correction dx (length n_) from the
   /// current ones, as the update applies it.
   SE3 correctedPose(const Eigen::VectorXd& dx) const;
-  Vec3 correctedLandmark(int slot, const Eigen::VectorXd& dx) const;
+  Vec3 correctedLandmark(int slot, const Eigen::VectorXd& dx) const;  // an XYZ slot
   Vec3 correctedPsi(int slot, const Eigen::VectorXd& dx) const;
   SE3 correctedAnchor(int anchor, const Eigen::VectorXd& dx) const;
   /// Appends a block of `size` rows to the state (growing the storage), returns its offset.

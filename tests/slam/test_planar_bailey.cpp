@@ -13,6 +13,7 @@
 #include "slam/planar/planar_monte_carlo.hpp"
 #include "slam/planar/range_bearing.hpp"
 #include "tests/slam/matrix_match.hpp"
+#include "tests/slam/planar_test_util.hpp"
 
 using slam::Mat3;
 using slam::Mat32;
@@ -21,15 +22,7 @@ using slam::Vec3;
 
 namespace {
 
-struct WrapMinus {
-  int angle_index;
-  template <class Y>
-  Eigen::VectorXd operator()(const Y& a, const Y& b) const {
-    Eigen::VectorXd d = a - b;
-    d(angle_index) = slam::wrapAngle(d(angle_index));
-    return d;
-  }
-};
+using slam_test::WrapMinus;
 
 const double kDeg = M_PI / 180.0;
 

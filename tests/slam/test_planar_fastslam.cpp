@@ -15,6 +15,7 @@
 #include "slam/planar/planar_monte_carlo.hpp"
 #include "slam/planar/range_bearing.hpp"
 #include "tests/slam/matrix_match.hpp"
+#include "tests/slam/planar_test_util.hpp"
 
 using slam::Mat2;
 using slam::Mat23;
@@ -24,15 +25,7 @@ using slam::Vec3;
 
 namespace {
 
-struct WrapMinus {
-  int angle_index;
-  template <class Y>
-  Eigen::VectorXd operator()(const Y& a, const Y& b) const {
-    Eigen::VectorXd d = a - b;
-    d(angle_index) = slam::wrapAngle(d(angle_index));
-    return d;
-  }
-};
+using slam_test::WrapMinus;
 
 Mat3 poseCov() {
   Mat3 P;

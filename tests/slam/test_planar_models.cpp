@@ -10,6 +10,7 @@
 #include "slam/planar/planar_motion.hpp"
 #include "slam/planar/range_bearing.hpp"
 #include "tests/slam/matrix_match.hpp"
+#include "tests/slam/planar_test_util.hpp"
 
 using slam::Mat2;
 using slam::Mat23;
@@ -20,17 +21,7 @@ using slam::Vec3;
 
 namespace {
 
-// Output differences with the angle component wrapped, so a Jacobian at heading pi (where the
-// output jumps from pi to -pi) is differentiated as the continuous function it is.
-struct WrapMinus {
-  int angle_index;
-  template <class Y>
-  Eigen::VectorXd operator()(const Y& a, const Y& b) const {
-    Eigen::VectorXd d = a - b;
-    d(angle_index) = slam::wrapAngle(d(angle_index));
-    return d;
-  }
-};
+using slam_test::WrapMinus;
 
 const std::vector<double> kHeadings = {0.0, 1e-7, M_PI, -M_PI, M_PI - 1e-9, 2.0, -1.3};
 

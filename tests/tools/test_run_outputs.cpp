@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "tests/support/command.hpp"
+#include "tests/support/files.hpp"
 
 namespace fs = std::filesystem;
 
@@ -34,10 +35,7 @@ fs::path scratch(const std::string& name) {
   return p;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+using slambot_test::slurp;
 
 /// A CSV file as its header and rows of cells (no quoting: slambot's CSVs have none).
 struct Csv {
