@@ -222,6 +222,21 @@ void writeRunDirectory(const Scenario& scenario, const RunResult& r, const std::
     c.close();
   }
   {
+    // The same estimate and truth in OpenVINS's ov_eval format (docs/output-formats.md). Its
+    // NEES tool refuses a ground truth without covariance columns, so the truth carries zeros.
+    TextFile f(out.file("est_cam_ov.txt"));
+    TextFile g(out.file("truth_cam_ov.txt"));
+    const char* header =
+        "# timestamp(s) tx ty tz qx qy qz qw Pr11 Pr12 Pr13 Pr22 Pr23 Pr33 Pt11 Pt12 Pt13 Pt22 Pt23 Pt33\n";
+    f.printf("%s", header);
+    g.printf("%s", header);
+    for (const slam::CameraEstimate& e : r.estimate) f.printf("%s", eval::ovEvalLine(e.t, e.T_wc, e.P_pose).c_str());
+    for (std::size_t i = 0; i < r.truth.size(); ++i)
+      g.printf("%s", eval::ovEvalLine(r.frames[i].t, r.truth[i], Eigen::Matrix<double, 6, 6>::Zero()).c_str());
+    f.close();
+    g.close();
+  }
+  {
     TextFile f(out.file("metrics.csv"));
     f.printf("%s", metricsHeader().c_str());
     for (const FrameMetrics& m : r.frames) f.printf("%s", metricsRow(m).c_str());

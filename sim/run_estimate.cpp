@@ -20,7 +20,7 @@ constexpr double kBytesPerImuSample = 640;     // imu.csv + imu_truth.csv lines 
 constexpr double kBytesPerMovingPoint = 90;    // truth_points.csv line of a moving point per frame [B]
 constexpr double kBytesPerObjectFrame = 100;   // truth_objects.csv line [B]
 constexpr double kBytesPerStaticPoint = 80;    // truth_points.csv line of a static point (once) [B]
-constexpr double kRunBytesPerFrame = 1100;     // run: est/truth TUM, est_cam_cov.txt, metrics.csv [B]
+constexpr double kRunBytesPerFrame = 1800;     // run: est/truth TUM and ov_eval, est_cam_cov.txt, metrics.csv (1690 measured) [B]
 
 struct Sizes {
   double frames = 0, statics = 0, moving = 0, objects = 0;

@@ -170,4 +170,17 @@ std::string tumLine(double t, const slam::SE3& T) {
   return buf;
 }
 
+std::string ovEvalLine(double t, const slam::SE3& T, const Eigen::Matrix<double, 6, 6>& P_pose) {
+  std::string line = tumLine(t, T);
+  line.pop_back();  // the newline
+  char buf[64];
+  for (int block : {3, 0})  // orientation first, then position: the format's order
+    for (int i = 0; i < 3; ++i)
+      for (int j = i; j < 3; ++j) {
+        std::snprintf(buf, sizeof buf, " %.17g", P_pose(block + i, block + j));
+        line += buf;
+      }
+  return line + "\n";
+}
+
 }  // namespace sim::eval

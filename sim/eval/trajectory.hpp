@@ -3,6 +3,7 @@
 // Readers never print: a failure comes back with the file, the line and what was expected.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -49,5 +50,14 @@ std::string kittiLine(const slam::SE3& T);
 /// One TUM line "t tx ty tz qx qy qz qw\n" (time with 9 decimals, the rest with 17
 /// significant digits, so readTum gives the pose back exactly).
 std::string tumLine(double t, const slam::SE3& T);
+
+/// One line of OpenVINS's ov_eval trajectory format (its Loader reads 20 space-separated
+/// numbers): `t tx ty tz qx qy qz qw`, as tumLine, then the upper triangle of the 3x3
+/// orientation covariance (Pr11 Pr12 Pr13 Pr22 Pr23 Pr33) and of the 3x3 position covariance
+/// (Pt11 ... Pt33). `P_pose` is in slambot's NEES convention [dp ; dtheta] with
+/// R_true = R_est Exp(dtheta), which is ov_eval's: its orientation error is the body-frame
+/// Log(R_est^T R_true) up to sign, its position error world-frame. The position-orientation
+/// cross-covariance has no place in the format and is dropped.
+std::string ovEvalLine(double t, const slam::SE3& T, const Eigen::Matrix<double, 6, 6>& P_pose);
 
 }  // namespace sim::eval

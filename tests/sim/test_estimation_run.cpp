@@ -2,6 +2,7 @@
 // feature management, divergence as a reported outcome, determinism of the run's files.
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 #include "tests/support/files.hpp"
 #include <cmath>
@@ -132,7 +133,8 @@ TEST_CASE("a run's files are deterministic to the byte, timing.json aside", "[mo
   const fs::path b = fs::temp_directory_path() / ("slambot_run_b_" + std::to_string(::getpid()));
   sim::writeRunDirectory(s, sim::runEstimator(s, {}), a.string(), true);
   sim::writeRunDirectory(s, sim::runEstimator(s, {}), b.string(), true);
-  for (const char* f : {"truth_cam.tum", "est_cam.tum", "est_cam_cov.txt", "metrics.csv", "landmarks.csv", "summary.json"}) {
+  for (const char* f : {"truth_cam.tum", "est_cam.tum", "est_cam_cov.txt", "est_cam_ov.txt", "truth_cam_ov.txt", "metrics.csv",
+                        "landmarks.csv", "summary.json"}) {
     INFO(f);
     CHECK(slurp(a / f) == slurp(b / f));
   }
@@ -239,4 +241,83 @@ TEST_CASE("with trackers on the SLAM camera MonoSLAM maps only the static featur
       CHECK(sum.fraction_inside < 0.2);
     }
   }
+}
+
+namespace {
+
+// Rows of numbers of a whitespace-separated text file, '#' lines skipped: an independent reader.
+std::vector<std::vector<double>> numberRows(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    std::vector<double> row;
+    double v;
+    while (ss >> v) row.push_back(v);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+Eigen::Matrix3d symmetricFromUpper(const std::vector<double>& r, int first) {
+  Eigen::Matrix3d M;
+  M << r[first], r[first + 1], r[first + 2], r[first + 1], r[first + 3], r[first + 4], r[first + 2], r[first + 4],
+      r[first + 5];
+  return M;
+}
+
+}  // namespace
+
+TEST_CASE("est_cam_ov.txt holds the pose and covariance in ov_eval's layout: its NEES is the scorer's",
+          "[monoslam][scenario]") {
+  // ov_eval's Loader reads 20 numbers a line: t, position, quaternion (x y z w), then the
+  // upper triangles of the orientation and the position covariance. Read back here with that
+  // layout alone, the position and orientation NEES (body-frame orientation error, as ov_eval's
+  // calculate_nees, up to its sign) must be metrics.csv's for every frame.
+  const sim::Scenario s = wall({"duration=1"});
+  const fs::path a = fs::temp_directory_path() / ("slambot_run_ov_" + std::to_string(::getpid()));
+  sim::writeRunDirectory(s, sim::runEstimator(s, {}), a.string(), true);
+  const auto est = numberRows(a / "est_cam_ov.txt");
+  const auto truth = numberRows(a / "truth_cam_ov.txt");
+  const auto metrics = [&] {
+    std::ifstream in(a / "metrics.csv");
+    std::string line;
+    std::getline(in, line);  // header: frame,t,nees_pose,nees_position,nees_orientation,...
+    std::vector<std::vector<double>> rows;
+    while (std::getline(in, line)) {
+      std::vector<double> row;
+      std::stringstream ss(line);
+      std::string cell;
+      for (int k = 0; k < 5 && std::getline(ss, cell, ','); ++k) row.push_back(std::stod(cell));
+      rows.push_back(row);
+    }
+    return rows;
+  }();
+  REQUIRE(est.size() == 31);
+  REQUIRE(truth.size() == est.size());
+  REQUIRE(metrics.size() == est.size());
+  auto rotation = [](const std::vector<double>& r) {
+    return Eigen::Quaterniond(r[7], r[4], r[5], r[6]).normalized().toRotationMatrix();
+  };
+  int scored = 0;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    REQUIRE(est[i].size() == 20);
+    REQUIRE(truth[i].size() == 20);
+    CHECK(est[i][0] == truth[i][0]);
+    for (int k = 8; k < 20; ++k) CHECK(truth[i][k] == 0.0);
+    const Eigen::Matrix3d P_rot = symmetricFromUpper(est[i], 8), P_pos = symmetricFromUpper(est[i], 14);
+    const Eigen::Vector3d dp(truth[i][1] - est[i][1], truth[i][2] - est[i][2], truth[i][3] - est[i][3]);
+    const Eigen::AngleAxisd aa(rotation(est[i]).transpose() * rotation(truth[i]));
+    const Eigen::Vector3d dtheta = aa.angle() * aa.axis();
+    const double nees_pos = dp.dot(P_pos.ldlt().solve(dp)), nees_rot = dtheta.dot(P_rot.ldlt().solve(dtheta));
+    INFO("frame " << i);
+    if (!std::isfinite(metrics[i][3])) continue;
+    CHECK(nees_pos == Approx(metrics[i][3]).epsilon(1e-6));
+    CHECK(nees_rot == Approx(metrics[i][4]).epsilon(1e-6));
+    ++scored;
+  }
+  CHECK(scored >= 30);
+  fs::remove_all(a);
 }
