@@ -21,3 +21,6 @@ catch_discover_tests(slambot_tests TEST_SPEC "~[slow]" WORKING_DIRECTORY ${CMAKE
 add_test(NAME output_digests
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/output_digests --slambot $<TARGET_FILE:slambot>
           --check ${CMAKE_SOURCE_DIR}/tests/data/output_digests.txt)
+# The Snakemake workflow of a sharded batch, locally, against one `slambot mc` (docs/montecarlo.md).
+add_test(NAME workflow_snakemake_local
+  COMMAND ${CMAKE_SOURCE_DIR}/tools/workflow/test_local $<TARGET_FILE:slambot>)
