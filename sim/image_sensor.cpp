@@ -9,14 +9,14 @@
 
 namespace sim {
 
-namespace {
-
 render::GlRendererOptions rendererOptions(const Scenario& s) {
   render::GlRendererOptions o;
   o.texture_seed = s.seed;
   o.texels_per_m = s.sensor.texels_per_m;
   return o;
 }
+
+namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }

@@ -28,6 +28,10 @@ namespace sim {
 /// (0 .. targets - 1, which the projection sensor keeps measuring as a fiducial).
 constexpr int kImageFeatureIdBase = slam::kFrontEndIdBase;
 
+/// The renderer settings of image mode: textures from the scenario's seed at its
+/// sensor.texels_per_m (also what `slambot export` renders with).
+render::GlRendererOptions rendererOptions(const Scenario& s);
+
 class ImageSensor {
  public:
   /// The renderer of the world's static geometry (textures from the scenario's seed). Throws

@@ -28,6 +28,10 @@ void writeRgbPng(const std::string& path, int width, int height, const std::uint
   writePng(path, bgr);
 }
 
+void writeGray8Png(const std::string& path, int width, int height, const std::uint8_t* values) {
+  writePng(path, cv::Mat(height, width, CV_8UC1, const_cast<std::uint8_t*>(values)));
+}
+
 void writeGray16Png(const std::string& path, int width, int height, const std::uint16_t* values) {
   writePng(path, cv::Mat(height, width, CV_16UC1, const_cast<std::uint16_t*>(values)));
 }

@@ -12,6 +12,10 @@ namespace viz {
 /// colour PNG. Throws std::runtime_error naming the path when it cannot be written.
 void writeRgbPng(const std::string& path, int width, int height, const std::uint8_t* rgb);
 
+/// Writes `width` x `height` bytes (row 0 the top, rows packed) as an 8-bit grey PNG.
+/// Throws std::runtime_error naming the path when it cannot be written.
+void writeGray8Png(const std::string& path, int width, int height, const std::uint8_t* values);
+
 /// Writes `width` x `height` 16-bit values (row 0 the top, rows packed) as a 16-bit grey PNG.
 /// Throws std::runtime_error naming the path when it cannot be written.
 void writeGray16Png(const std::string& path, int width, int height, const std::uint16_t* values);

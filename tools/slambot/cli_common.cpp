@@ -167,4 +167,21 @@ std::vector<std::pair<int, CommandSetup>>& commandRegistry() {
 
 RegisterCommand::RegisterCommand(int order, CommandSetup setup) { commandRegistry().emplace_back(order, std::move(setup)); }
 
+void parseFrameRange(const std::string& text, int count, int* first, int* end) {
+  const auto colon = text.find(':');
+  auto number = [](const std::string& s, long* v) {
+    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 9) return false;
+    *v = std::stol(s);
+    return true;
+  };
+  long a = 0, b = 0;
+  if (colon == std::string::npos || !number(text.substr(0, colon), &a) || !number(text.substr(colon + 1), &b))
+    throw std::invalid_argument("--frames '" + text + "': expected A:B, two frame numbers (first, one past the last)");
+  if (a >= b || b > count)
+    throw std::invalid_argument("--frames '" + text + "': need 0 <= A < B <= " + std::to_string(count) +
+                                " (the scenario has " + std::to_string(count) + " frames)");
+  *first = static_cast<int>(a);
+  *end = static_cast<int>(b);
+}
+
 }  // namespace cli

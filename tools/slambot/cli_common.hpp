@@ -89,4 +89,8 @@ struct RegisterCommand {
 
 std::vector<std::pair<int, CommandSetup>>& commandRegistry();
 
+/// --frames "A:B" -> [A, B) within [0, count] (A included, B not); std::invalid_argument with
+/// the expected form otherwise (`render`, `export`).
+void parseFrameRange(const std::string& text, int count, int* first, int* end);
+
 }  // namespace cli

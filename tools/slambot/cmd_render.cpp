@@ -20,24 +20,6 @@ struct RenderArgs {
   bool no_pngs = false;
 };
 
-// "A:B" -> [A, B) within [0, count]; std::invalid_argument with the expected form otherwise.
-void parseFrames(const std::string& text, int count, int* first, int* end) {
-  const auto colon = text.find(':');
-  auto number = [](const std::string& s, long* v) {
-    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 9) return false;
-    *v = std::stol(s);
-    return true;
-  };
-  long a = 0, b = 0;
-  if (colon == std::string::npos || !number(text.substr(0, colon), &a) || !number(text.substr(colon + 1), &b))
-    throw std::invalid_argument("--frames '" + text + "': expected A:B, two frame numbers (first, one past the last)");
-  if (a >= b || b > count)
-    throw std::invalid_argument("--frames '" + text + "': need 0 <= A < B <= " + std::to_string(count) +
-                                " (the scenario has " + std::to_string(count) + " frames)");
-  *first = static_cast<int>(a);
-  *end = static_cast<int>(b);
-}
-
 int runRender(const RenderArgs& a) {
   sim::Scenario s;
   if (!cli::loadOrReport(a.file, a.overrides, &s)) return cli::kExitBadInput;
@@ -46,7 +28,7 @@ int runRender(const RenderArgs& a) {
   o.out = a.out;
   o.overwrite = a.force;
   o.end = s.frameCount();
-  if (!a.frames.empty()) parseFrames(a.frames, s.frameCount(), &o.first, &o.end);
+  if (!a.frames.empty()) cli::parseFrameRange(a.frames, s.frameCount(), &o.first, &o.end);
   o.video = a.video;
   o.pngs = !a.no_pngs;
   cli::Progress progress("render " + s.name + (a.video ? " (image mode, video): frame" : ": frame"));
