@@ -72,7 +72,7 @@ add_custom_target(slambot_version ALL
 file(GLOB_RECURSE SLAM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/slam/*.cpp)
 list(FILTER SLAM_SOURCES EXCLUDE REGEX "/slam/frontend/")
 add_library(slam STATIC ${SLAM_SOURCES})
-target_include_directories(slam PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(slam PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:include/slambot>)
 # Boost.Math (header-only) for chi-square quantiles; otherwise Eigen only.
 target_link_libraries(slam PUBLIC Eigen3::Eigen PRIVATE Boost::headers)
 # The image front end, the one part of slam/ that uses OpenCV (privately: its header is Eigen only).
@@ -104,6 +104,30 @@ add_executable(slambot ${SLAMBOT_CLI_SOURCES})
 target_link_libraries(slambot PRIVATE sim viz CLI11::CLI11 nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_include_directories(slambot PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(slambot PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# The installed CMake package (find_package(slambot)): the libraries as slambot::slam (Eigen
+# only), slambot::sim and what sim needs (render, slam_frontend, viz), the headers under
+# include/slambot with their paths ("slam/geometry/se3.hpp"), and the slambot binary.
+# tools/package/test builds an outside project against an install tree (docs/architecture.md).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(SLAMBOT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/slambot)
+install(TARGETS slam slam_frontend viz render sim EXPORT slambotTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS slambot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY slam sim render viz DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/slambot
+        FILES_MATCHING PATTERN "*.hpp")
+install(EXPORT slambotTargets NAMESPACE slambot:: DESTINATION ${SLAMBOT_CMAKE_DIR})
+if(TARGET opencv_core)
+  set(SLAMBOT_OPENCV_CONFIG ON)  # OpenCV_LIBS are the targets of OpenCV's CMake config
+else()
+  set(SLAMBOT_OPENCV_CONFIG OFF)  # OpenCV_LIBS are library paths
+endif()
+configure_package_config_file(cmake/slambotConfig.cmake.in ${CMAKE_BINARY_DIR}/slambotConfig.cmake
+                              INSTALL_DESTINATION ${SLAMBOT_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/slambotConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/slambotConfig.cmake ${CMAKE_BINARY_DIR}/slambotConfigVersion.cmake
+        DESTINATION ${SLAMBOT_CMAKE_DIR})
 
 enable_testing()
 if(SLAMBOT_TESTS)

@@ -24,3 +24,5 @@ add_test(NAME output_digests
 # The Snakemake workflow of a sharded batch, locally, against one `slambot mc` (docs/montecarlo.md).
 add_test(NAME workflow_snakemake_local
   COMMAND ${CMAKE_SOURCE_DIR}/tools/workflow/test_local $<TARGET_FILE:slambot>)
+# find_package(slambot) from an install tree, by an outside project (tools/package/example).
+add_test(NAME package_install COMMAND ${CMAKE_SOURCE_DIR}/tools/package/test ${CMAKE_BINARY_DIR})
