@@ -56,9 +56,16 @@ double denseProductSeconds(int rows, int inner, int cols) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
 }
 
+// Arg 0: landmarks N; arg 1: 0 XYZ landmarks (body error form), 1 anchored inverse depth with
+// the invariant error form (its state also holds the anchor poses, 6 rows per frame that added
+// landmarks).
 void BM_VislamFrame(benchmark::State& state) {
   const int n_landmarks = static_cast<int>(state.range(0));
   slam::VislamOptions o;
+  if (state.range(1)) {
+    o.landmarks = slam::VislamLandmarks::AnchoredInverseDepth;
+    o.error_form = slam::VislamErrorForm::Invariant;  // the anchored form needs it
+  }
   o.max_landmarks = n_landmarks;
   o.grid_cols = 40;
   o.grid_rows = 30;
@@ -121,5 +128,7 @@ void BM_VislamKitti07(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_VislamKitti07)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(BM_VislamFrame)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VislamFrame)
+    ->ArgsProduct({{100, 200, 400, 800}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
