@@ -17,7 +17,16 @@ option(SLAMBOT_TESTS "Build the tests (tests/) and the corpus replays of the fuz
 # instrumented for coverage and built with ASan+UBSan so that the fuzzer sees into them.
 option(SLAMBOT_FUZZ "Build the libFuzzer targets of tools/fuzz (needs clang)" OFF)
 
+# -march=native: Eigen then uses the machine's vector units (AVX, FMA) instead of SSE2. A native
+# binary's numbers differ in their last bits from the default build's, so its version string
+# says ".native" (outputs, and merge refuses to mix shards of the two); each binary is still
+# bit-identical with itself at any thread count. tools/build --native builds one in build-native/.
+option(SLAMBOT_NATIVE "Compile for this machine's CPU (-march=native)" OFF)
+
 add_compile_options(-Wall -Wextra -pedantic)
+if(SLAMBOT_NATIVE)
+  add_compile_options(-march=native)
+endif()
 if(SLAMBOT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -64,7 +73,7 @@ endif()
 set(SLAMBOT_VERSION_FILE ${CMAKE_BINARY_DIR}/generated/slambot_version.inc)
 add_custom_target(slambot_version ALL
   COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${SLAMBOT_VERSION_FILE}
-          -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/write_version.cmake
+          -DPROJECT_VERSION=${PROJECT_VERSION} -DNATIVE=${SLAMBOT_NATIVE} -P ${CMAKE_SOURCE_DIR}/cmake/write_version.cmake
   BYPRODUCTS ${SLAMBOT_VERSION_FILE}
   COMMENT "slambot version string")
 
