@@ -13,13 +13,28 @@
 
 namespace slam {
 
-EgoMotion egoMotionBetween(const SE3& T_wc_a, const SE3& T_wc_b, double dt) {
+EgoMotion egoMotionBetween(const SE3& T_wc_a, const SE3& T_wc_b, double dt, Mat6* J_tau_a, Mat6* J_tau_b) {
   assert(dt > 0.0);
   // p_w = R_a p_a + t_a = R_b p_b + t_b  =>  p_b = R_b^T R_a p_a + R_b^T (t_a - t_b).
   EgoMotion m;
-  m.R = T_wc_b.R.transpose() * T_wc_a.R;
-  m.T = T_wc_b.R.transpose() * (T_wc_a.t - T_wc_b.t);
+  const Mat3 RbT = T_wc_b.R.transpose();
+  m.R = RbT * T_wc_a.R;
+  m.T = RbT * (T_wc_a.t - T_wc_b.t);
   m.dt = dt;
+  // With a -> (R_a Exp(ta), t_a + pa), b -> (R_b Exp(tb), t_b + pb):
+  //   R' = Exp(-tb) R Exp(ta) = R Exp(ta - R^T tb) to first order,
+  //   T' = Exp(-tb) R_b^T (t_a - t_b + pa - pb) = T + R_b^T (pa - pb) + [T]x tb.
+  if (J_tau_a) {
+    J_tau_a->setZero();
+    J_tau_a->topLeftCorner<3, 3>() = RbT;
+    J_tau_a->bottomRightCorner<3, 3>() = Mat3::Identity();
+  }
+  if (J_tau_b) {
+    J_tau_b->setZero();
+    J_tau_b->topLeftCorner<3, 3>() = -RbT;
+    J_tau_b->topRightCorner<3, 3>() = hat(m.T);
+    J_tau_b->bottomRightCorner<3, 3>() = -m.R.transpose();
+  }
   return m;
 }
 

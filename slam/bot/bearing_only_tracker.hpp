@@ -39,7 +39,13 @@ struct EgoMotion {
 };
 
 /// The ego-motion between two camera poses T_wc(k) = a, T_wc(k+1) = b (no uncertainty).
-EgoMotion egoMotionBetween(const SE3& T_wc_a, const SE3& T_wc_b, double dt);
+/// J_tau_a, J_tau_b (optional): the ego-motion perturbation tau = [dT ; dtheta] as a function
+/// of the pose perturbations of a and of b (posePlus, [dp ; dtheta]) to first order,
+///   dT = R_b^T dp_a - R_b^T dp_b + [T]x dtheta_b,   dtheta = dtheta_a - R^T dtheta_b,
+/// so that with the joint covariance C of the two poses' errors the ego-motion's covariance
+/// is [J_a J_b] C [J_a J_b]^T (docs/bot.md, section 14.1).
+EgoMotion egoMotionBetween(const SE3& T_wc_a, const SE3& T_wc_b, double dt, Mat6* J_tau_a = nullptr,
+                           Mat6* J_tau_b = nullptr);
 
 struct BotOptions {
   double inverse_depth_mean = 0.25;   ///< prior mean of w at initialisation [1/m]; 1 / typical depth along the optical axis

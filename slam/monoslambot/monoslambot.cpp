@@ -145,13 +145,37 @@ void MonoSlamBot::process(const Frame& frame, const SE3* known_T_wc) {
   }
   // Trackers ride on the camera: the ego-motion since the previous frame, then the update.
   ego_ = EgoMotion{};
+  const bool clones = !known_T_wc && options_.ego_motion_covariance == MonoSlamBotOptions::EgoMotionCovariance::PoseClones;
   if (last_) {
-    ego_ = known_T_wc ? egoMotionBetween(last_->T_wc, c.T_wc, c.t - last_->t) : egoMotionFromEstimates(*last_, c);
+    if (known_T_wc) {
+      ego_ = egoMotionBetween(last_->T_wc, c.T_wc, c.t - last_->t);
+    } else if (clones && ego_clone_ >= 0) {
+      // The previous frame's pose as the map filter knows it now (its clone, refined by this
+      // frame's update), the current pose, and the joint covariance of their errors.
+      const int now = slam_.addPoseClone();
+      std::vector<SE3> poses;
+      Eigen::MatrixXd P;
+      slam_.poseClones({ego_clone_, now}, &poses, &P);
+      slam_.removePoseClone(now);
+      Mat6 J_a, J_b;
+      ego_ = egoMotionBetween(poses[0], poses[1], c.t - last_->t, &J_a, &J_b);
+      Eigen::Matrix<double, 6, 12> J;
+      J << J_a, J_b;
+      ego_.cov = J * P * J.transpose();
+      ego_.cov = 0.5 * (ego_.cov + ego_.cov.transpose()).eval();
+    } else if (!clones) {
+      ego_ = egoMotionFromEstimates(*last_, c);
+    }
+    // (PoseClones without a previous clone: no tracker existed in the previous frame, so
+    // there is nothing to move.)
     if (ego_.dt > 0.0) bank_.predict(ego_);
   }
   std::sort(moving_in_.features.begin(), moving_in_.features.end(),
             [](const FeatureMeasurement& a, const FeatureMeasurement& b) { return a.id < b.id; });
   bank_.update(moving_in_, c.T_wc);
+  // PoseClones: this frame's pose stays cloned while there are trackers to move at the next frame.
+  if (ego_clone_ >= 0) slam_.removePoseClone(ego_clone_), ego_clone_ = -1;
+  if (clones && bank_.size() > 0) ego_clone_ = slam_.addPoseClone();
   last_ = c;
   pose_ = c.T_wc;
   pose_cov_ = c.P_pose;

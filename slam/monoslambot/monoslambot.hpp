@@ -51,6 +51,15 @@ struct MonoSlamBotOptions {
   bool correlated_rays = true;
   double keyframe_baseline = 0.05;  ///< camera travel between keyframes [m] (map units)
   int max_keyframes = 16;           ///< pose clones kept; the oldest goes first
+  /// Where the trackers' ego-motion covariance comes from on the SLAM camera. `PoseClones`:
+  /// while trackers exist, the pose of each frame is cloned into the map filter, and the
+  /// ego-motion from the previous frame's clone (refined by this frame's update) to the
+  /// current pose gets the covariance of the joint error of the two poses
+  /// (egoMotionBetween's Jacobians). `Rates`: the first version, from the velocity
+  /// covariance of the previous frame alone (egoMotionFromEstimates), which left out the
+  /// pose corrections of the update and understated the error (docs/bot.md, section 14.1).
+  enum class EgoMotionCovariance { PoseClones, Rates };
+  EgoMotionCovariance ego_motion_covariance = EgoMotionCovariance::PoseClones;
 };
 
 
@@ -123,6 +132,7 @@ class MonoSlamBot {
   Labels oracle_;
   MonoSlamBotReport report_;
   std::optional<CameraEstimate> last_;  // the trackers' camera at the previous frame
+  int ego_clone_ = -1;  // pose clone of the previous frame for the ego-motion (PoseClones), or -1
   SE3 pose_;
   Mat6 pose_cov_ = Mat6::Zero();
   EgoMotion ego_;

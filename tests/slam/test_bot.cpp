@@ -324,6 +324,33 @@ TEST_CASE("botToWorld refuses points at or near infinity", "[bot][unit]") {
 // ---------------------------------------------------------------------------------------------
 // Ego-motion and noise-free propagation
 
+TEST_CASE("egoMotionBetween's Jacobians w.r.t. the two poses match central differences", "[bot][jacobian]") {
+  // tau(da, db) = the ego-motion perturbation that takes egoMotionBetween(a, b) to
+  // egoMotionBetween(a (+) da, b (+) db): [T' - T ; Log(R^T R')].
+  const std::vector<NamedPose> poses = testPoses();
+  for (const NamedPose& a : poses) {
+    for (const NamedPose& b : poses) {
+      INFO("from " << a.name << " to " << b.name);
+      Mat6 J_a, J_b;
+      const EgoMotion m = egoMotionBetween(a.T, b.T, 0.04, &J_a, &J_b);
+      auto tau = [&](const Eigen::VectorXd& d) {
+        const EgoMotion p = egoMotionBetween(posePlus(a.T, d.head<6>()), posePlus(b.T, d.tail<6>()), 0.04);
+        Eigen::VectorXd out(6);
+        out << p.T - m.T, so3Log(m.R.transpose() * p.R);
+        return out;
+      };
+      Eigen::VectorXd steps(12);
+      for (int i = 0; i < 12; ++i) steps(i) = 1e-6;
+      const NumericJacobian num = numericWithSteps(tau, Eigen::VectorXd::Zero(12).eval(), steps, 1e-6);
+      Eigen::Matrix<double, 6, 12> J;
+      J << J_a, J_b;
+      CHECK_COLUMNS_NEAR(J, num);
+      // Nothing else in the ego-motion changes.
+      CHECK(m.cov.isZero(0.0));
+    }
+  }
+}
+
 TEST_CASE("egoMotionBetween moves a static point's camera coordinates by p_b = R p_a + T", "[bot][unit]") {
   const std::vector<NamedPose> poses = testPoses();
   const Vec3 points_w[] = {Vec3(1.0, 2.0, 3.0), Vec3(-4.0, 0.5, 0.0), Vec3(2001.0, -1499.0, 28.0)};
