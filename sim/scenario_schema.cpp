@@ -693,6 +693,28 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
       p->finish();
     }
     t->number("sigma_acc", b.sigma_acc, above(0));
+    t->number("sigma_acc_vertical", b.sigma_acc_vertical, above(0));
+    // Motion modes of an IMM tracker (docs/bot.md, section 16): at least two.
+    const YAML::Node modes = t->list("modes", "modes {sigma_acc, sigma_acc_vertical, sojourn_s}");
+    if (modes.IsDefined() && withinLimit(*t, modes, "modes", kMaxListItems)) {
+      if (modes.size() < 2)
+        t->diag().error(modes.Mark(), t->at("modes"),
+                        "expected at least 2 motion modes (one mode is sigma_acc and sigma_acc_vertical), got " +
+                            std::to_string(modes.size()));
+      if (t->get("sigma_acc").IsDefined() || t->get("sigma_acc_vertical").IsDefined())
+        t->diag().error(modes.Mark(), t->at("modes"),
+                        "give either 'modes' or 'sigma_acc'/'sigma_acc_vertical': the modes replace the single model");
+      forEach(modes, t->at("modes"), [&](const YAML::Node& item, const std::string& path, std::size_t) {
+        auto m = MapReader::open(t->diag(), item, path);
+        if (!m) return;
+        slam::BotMotionMode md;
+        m->number("sigma_acc", md.sigma_acc, above(0), Need::Required);
+        m->number("sigma_acc_vertical", md.sigma_acc_vertical, above(0), Need::Required);
+        m->number("sojourn_s", md.sojourn, above(0), Need::Required);
+        m->finish();
+        b.modes.push_back(md);
+      });
+    }
     t->number("gate_probability", b.gate_probability, exclusive(0, 1));
     t->integer("max_trackers", tc.bank.max_trackers, 1, Need::Optional, kMaxTrackers);
     t->integer("delete_after_misses", tc.bank.delete_after_misses, 1);

@@ -11,6 +11,7 @@
 // Derivations: docs/bot.md.
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "slam/geometry/pinhole.hpp"
 #include "slam/geometry/se3.hpp"
@@ -36,6 +37,9 @@ struct EgoMotion {
   Vec3 T = Vec3::Zero();   ///< [m]
   double dt = 0.0;         ///< time from frame k to k+1 [s], > 0
   Mat6 cov = Mat6::Zero(); ///< covariance of [dT ; dtheta]; zero for a known camera
+  /// World +z (up) in the coordinates of C_{k+1} (R_wc(k+1)^T e_z), set by egoMotionBetween;
+  /// process noise with a vertical part of its own needs it (zero: not known).
+  Vec3 up = Vec3::Zero();
 };
 
 /// The ego-motion between two camera poses T_wc(k) = a, T_wc(k+1) = b (no uncertainty).
@@ -47,12 +51,28 @@ struct EgoMotion {
 EgoMotion egoMotionBetween(const SE3& T_wc_a, const SE3& T_wc_b, double dt, Mat6* J_tau_a = nullptr,
                            Mat6* J_tau_b = nullptr);
 
+/// One motion mode of the tracker: white acceleration, horizontal (per axis, in the world's
+/// ground plane) and vertical, each as the sd of the piecewise-constant acceleration of one
+/// step (docs/bot.md, section 4), and the mean time the target stays in the mode.
+struct BotMotionMode {
+  double sigma_acc = 0.1;            ///< horizontal acceleration sd per axis [m/s^2]
+  double sigma_acc_vertical = 0.1;   ///< vertical acceleration sd [m/s^2]
+  double sojourn = 1.0;              ///< mean time in the mode [s] (> 0); leaving it, each other mode is equally likely
+};
+
 struct BotOptions {
   double inverse_depth_mean = 0.25;   ///< prior mean of w at initialisation [1/m]; 1 / typical depth along the optical axis
   double inverse_depth_sigma = 0.125; ///< its sd [1/m]; >= mean / 2 so that w = 0 (infinity) is within 2 sigma
   double sigma_velocity = 1.0;        ///< prior sd of each velocity component [m/s]; covers walking speeds
   double sigma_acc = 0.1;             ///< target acceleration sd per axis [m/s^2] (constant-velocity model)
   double gate_probability = 0.999;    ///< individual-compatibility gate (chi-square, 2 dof)
+  /// Vertical acceleration sd [m/s^2] of the single-mode model; < 0: the same as sigma_acc
+  /// (isotropic, the first version). A target on the ground plane has none.
+  double sigma_acc_vertical = -1.0;
+  /// Two or more: an interacting multiple model (IMM) of these constant-velocity modes
+  /// replaces the single model (sigma_acc and sigma_acc_vertical are then unused); the
+  /// tracker's x and P are the moments of the mixture (docs/bot.md, section 16).
+  std::vector<BotMotionMode> modes;
 };
 
 /// One step of the model with its Jacobians (all optional):
@@ -98,16 +118,36 @@ class BearingOnlyTracker {
   /// Gate the pixel uv (sd sigma_px) and fuse it; P stays symmetric.
   UpdateResult update(const Eigen::Vector2d& uv, double sigma_px);
 
+  /// The estimate: of the single model, or the moments of the IMM's mixture.
   const Vec7& x() const { return x_; }
   const Mat7& P() const { return P_; }
-  /// Finite, symmetric within 1e-9 relative, non-negative diagonal.
+  /// IMM: the probability of each mode (empty for the single model).
+  const std::vector<double>& modeProbabilities() const { return mu_; }
+  /// Finite, symmetric within 1e-9 relative, non-negative diagonal (every mode's too).
   bool healthy() const;
 
  private:
+  struct Mode {
+    Vec7 x;
+    Mat7 P;
+  };
+  void initModes();
+  void combine();
   Pinhole cam_;
   BotOptions options_;
   Vec7 x_;
   Mat7 P_;
+  std::vector<Mode> modes_;  // IMM only
+  std::vector<double> mu_;   // IMM only
 };
+
+/// The prediction of one constant-velocity model (mean and covariance) through m, with
+/// horizontal and vertical acceleration sd sigma_h, sigma_v (sigma_v < 0: isotropic sigma_h):
+/// P <- J_x P J_x^T + E[w^2] G Q_a G^T + J_m m.cov J_m^T (docs/bot.md, sections 4, 5 and 16).
+void botPredictMoments(Vec7* x, Mat7* P, const EgoMotion& m, double sigma_h, double sigma_v);
+
+/// IMM transition probabilities over dt: stay in mode i with exp(-dt / sojourn_i), leave to
+/// each other mode with the rest divided equally. Row i: from mode i.
+Eigen::MatrixXd botModeTransitions(const std::vector<BotMotionMode>& modes, double dt);
 
 }  // namespace slam

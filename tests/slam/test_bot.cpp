@@ -947,3 +947,80 @@ TEST_CASE("tracker bank estimates map the covariance to the world and add the po
     CHECK(with[i].P == with[i].P.transpose());
   }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Process noise with a vertical part, and the IMM of motion modes
+
+TEST_CASE("process noise with a vertical part: none along world up when its sd is 0, isotropic when equal",
+          "[bot][unit]") {
+  const Vec7 x0 = testStates()[0].x;
+  Mat7 P0 = Mat7::Identity() * 0.01;
+  P0(3, 3) = 0.02;
+  const SE3 a = pose(Vec3(0.3, -1.1, 0.4), Vec3(1.2, -0.7, 1.5));
+  const SE3 b = pose(Vec3(0.35, -1.0, 0.45), Vec3(1.25, -0.68, 1.52));
+  const EgoMotion m = egoMotionBetween(a, b, 0.05);
+  CHECK_MATRIX_NEAR(m.up, b.R.transpose() * Vec3::UnitZ(), 1e-15);
+  Vec7 xn = x0, xi = x0, xv = x0, x_nothing = x0;
+  Mat7 Pn = P0, Pi = P0, Pv = P0, P_nothing = P0;
+  botPredictMoments(&xi, &Pi, m, 0.7, -1.0);       // isotropic (the first version)
+  botPredictMoments(&xn, &Pn, m, 0.7, 0.7);        // equal parts
+  botPredictMoments(&xv, &Pv, m, 0.7, 0.0);        // horizontal only
+  botPredictMoments(&x_nothing, &P_nothing, m, 0.0, 0.0);
+  CHECK_MATRIX_NEAR(Pn, Pi, 1e-15);
+  CHECK(xv == xi);
+  // The added noise, in C_{k+1}: position block Q_X = E[w^2] (dt^2/2)^2 (sh^2 (I - up up^T) + sv^2 up up^T).
+  const Mat7 Q = Pv - P_nothing;
+  const double w2 = x0(3) * x0(3) + P0(3, 3);
+  const double dt = 0.05;
+  const Mat3 H = Mat3::Identity() - m.up * m.up.transpose();
+  const Mat3 QX = Q.block<3, 3>(0, 0), QXu = Q.block<3, 3>(0, 4), Qu = Q.block<3, 3>(4, 4);
+  const Mat3 H2 = 0.49 * w2 * H;
+  CHECK_MATRIX_NEAR(QX, (std::pow(dt * dt / 2, 2) * H2).eval(), 1e-15);
+  CHECK_MATRIX_NEAR(Qu, (dt * dt * H2).eval(), 1e-15);
+  CHECK_MATRIX_NEAR(QXu, (dt * dt * dt / 2 * H2).eval(), 1e-15);
+  CHECK(std::abs(m.up.dot(Qu * m.up)) < 1e-18);
+}
+
+TEST_CASE("an IMM of identical modes is the single model; transitions follow the sojourn times", "[bot][unit]") {
+  const Pinhole cam;
+  BotOptions single;
+  single.sigma_acc = 0.4;
+  single.sigma_acc_vertical = 0.05;
+  BotOptions imm = single;
+  imm.modes = {{0.4, 0.05, 2.0}, {0.4, 0.05, 0.5}, {0.4, 0.05, 1.0}};
+  BearingOnlyTracker ts(cam, single, Vec2(300.0, 200.0), 1.0);
+  BearingOnlyTracker ti(cam, imm, Vec2(300.0, 200.0), 1.0);
+  REQUIRE(ti.modeProbabilities().size() == 3);
+  CHECK(ti.modeProbabilities()[0] == Approx(2.0 / 3.5));
+  const Vec3 c(0.0, 0.0, 1.0);
+  Vec3 p_w(0.5, 4.0, 1.2);
+  const Vec3 v_w(0.3, -0.2, 0.0);
+  SE3 prev = circlingPose(c, 3.0, 0.0);
+  for (int k = 1; k <= 30; ++k) {
+    const SE3 now = circlingPose(c, 3.0, 0.02 * k);
+    const EgoMotion m = egoMotionBetween(prev, now, 0.05);
+    ts.predict(m);
+    ti.predict(m);
+    p_w += 0.05 * v_w;
+    Vec2 uv;
+    REQUIRE(botMeasure(cam, botState(now.R.transpose() * (p_w - now.t), 1.0, Vec3::Zero()), &uv));
+    uv += Vec2(0.3 * std::sin(k), -0.2 * std::cos(k));
+    const auto rs = ts.update(uv, 1.0);
+    const auto ri = ti.update(uv, 1.0);
+    CHECK(rs.accepted == ri.accepted);
+    CHECK(rs.chi2 == Approx(ri.chi2).epsilon(1e-9));
+    prev = now;
+  }
+  CHECK_MATRIX_NEAR(ti.x(), ts.x(), 1e-9 * ts.x().norm());
+  CHECK_MATRIX_NEAR(ti.P(), ts.P(), 1e-9 * ts.P().norm());
+  // Identical likelihoods leave the mode probabilities to the chain: mu_30 = mu_0 T^30.
+  Eigen::RowVectorXd mu(3);
+  mu << 2.0 / 3.5, 0.5 / 3.5, 1.0 / 3.5;
+  for (int k = 0; k < 30; ++k) mu = mu * botModeTransitions(imm.modes, 0.05);
+  for (int j = 0; j < 3; ++j) CHECK(ti.modeProbabilities()[static_cast<std::size_t>(j)] == Approx(mu(j)).epsilon(1e-9));
+  const Eigen::MatrixXd T = botModeTransitions(imm.modes, 0.1);
+  CHECK(T(0, 0) == Approx(std::exp(-0.05)));
+  CHECK(T(1, 1) == Approx(std::exp(-0.2)));
+  CHECK(T(1, 0) == Approx((1.0 - std::exp(-0.2)) / 2));
+  for (int i = 0; i < 3; ++i) CHECK(T.row(i).sum() == Approx(1.0));
+}
