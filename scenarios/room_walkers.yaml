@@ -96,6 +96,17 @@ estimator:
   # consistency watch on mapped features (the mean innovation over 8 frames at 0.99: a
   # feature that starts to misbehave is suspended from the map and classified again; 20 runs
   # gave 0.75 of frames in band with it, 0.63 with 15 frames at 0.999).
+  # Used with trackers (monoslambot, oracle): an IMM of two constant-velocity modes
+  # (docs/bot.md, section 16). Quiet: 0.1 m/s^2, the tracker's default. Manoeuvre: 3 m/s^2 per
+  # step, the level of the walkers' own manoeuvres: the loop walker's corners change its
+  # velocity by 5.6 (m/s)^2 per 8.8 s loop, 0.32 m^2/s^3 per axis, sqrt(0.32 * 30) = 3.1;
+  # the random walk's heading diffusion at 0.7 m/s, 40 deg/sqrt(s), 0.24 m^2/s^3 across its
+  # path, sqrt(0.24 * 30) = 2.7. Both modes last 3 s on average (a corner every 2.8 s). With
+  # the single model of 0.1 the trackers were at ANEES ~2800 (docs/bot.md, section 17).
+  trackers:
+    modes:
+      - {sigma_acc: 0.1, sigma_acc_vertical: 0.1, sojourn_s: 3}
+      - {sigma_acc: 3.0, sigma_acc_vertical: 3.0, sojourn_s: 3}
   classifier:
     alpha: 0.001
     min_baseline: 0.3

@@ -1,0 +1,82 @@
+// Trackers riding on the SLAM camera (MonoSLAMBOT's oracle): what the ego-motion covariance
+// does to their consistency, on walkers that move at exactly constant velocity (so that the
+// target model is right and only the camera's part is tested), and the IMM of
+// scenarios/room_walkers.yaml against the manoeuvring walkers. Figures and the experiments
+// behind them: docs/bot.md, section 17.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "sim/estimation_run.hpp"
+#include "sim/scenario_loader.hpp"
+#include "sim/scoring/consistency.hpp"
+
+namespace {
+
+sim::Scenario load(const std::vector<std::string>& overrides) {
+  const sim::LoadResult lr =
+      sim::loadScenarioFile(std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/room_walkers.yaml", overrides);
+  for (const auto& e : lr.errors) FAIL(sim::formatDiagnostic(e));
+  REQUIRE(lr.scenario);
+  return *lr.scenario;
+}
+
+struct TrackerStats {
+  long long values = 0;
+  double sum = 0.0;
+  long long above_99 = 0;  // NEES above the chi-square(6) 99% quantile, 16.81
+  double mean() const { return sum / static_cast<double>(values); }
+  double shareAbove() const { return static_cast<double>(above_99) / static_cast<double>(values); }
+};
+
+// Every scored tracker-frame from each tracker's 10th frame on, over runs 0..runs-1.
+TrackerStats trackerStats(const sim::Scenario& s, int runs) {
+  TrackerStats st;
+  for (int run = 0; run < runs; ++run) {
+    sim::RunOptions ro;
+    ro.run = static_cast<std::uint64_t>(run);
+    ro.record_trackers = true;
+    const sim::RunResult r = sim::runEstimator(s, ro);
+    REQUIRE_FALSE(r.diverged);
+    REQUIRE(r.trackers_recorded);
+    std::map<int, int> first;
+    for (const sim::TrackerRecord& t : r.tracker_records) {
+      const int f0 = first.emplace(t.id, t.frame).first->second;
+      if (t.frame - f0 < 10 || !std::isfinite(t.nees)) continue;
+      ++st.values;
+      st.sum += t.nees;
+      st.above_99 += t.nees > 16.81 ? 1 : 0;
+    }
+  }
+  return st;
+}
+
+}  // namespace
+
+TEST_CASE("trackers on the SLAM camera: the ego-motion covariance from pose clones, not from the rates alone",
+          "[bot][scenario]") {
+  // room_walkers cut to 10 s, 4 runs (scenario seed 7), the oracle's labels, every walker at
+  // a constant 0.15-0.16 m/s and the single constant-velocity model (sigma_acc 0.1): the target
+  // model holds, so what is left is the camera. Measured: ego-motion covariance from the
+  // joint covariance of two pose clones, mean NEES 3.11 and 0.000 of the values above the
+  // 99% quantile (18713 values); from the previous frame's rates alone (the first version),
+  // 8.02 and 0.151. On the known camera the same runs are at 2.5 (20 s, 10 runs).
+  sim::Scenario s = load({"duration=10", "estimator.type=oracle", "world.objects[0].behaviour.velocity=[0.15,0]",
+                          "world.objects[1].behaviour={type: constant_velocity, velocity: [-0.15,0]}",
+                          "world.objects[2].behaviour={type: constant_velocity, velocity: [-0.15,0.05]}"});
+  s.estimator.trackers.bank.bot.modes.clear();
+  s.estimator.trackers.bank.bot.sigma_acc = 0.1;
+  using C = slam::MonoSlamBotOptions::EgoMotionCovariance;
+  REQUIRE(s.estimator.monoslambot.ego_motion_covariance == C::PoseClones);
+  const TrackerStats clones = trackerStats(s, 4);
+  s.estimator.monoslambot.ego_motion_covariance = C::Rates;
+  const TrackerStats rates = trackerStats(s, 4);
+  INFO("pose clones: mean " << clones.mean() << ", above 16.81: " << clones.shareAbove() << " of " << clones.values);
+  INFO("rates: mean " << rates.mean() << ", above 16.81: " << rates.shareAbove() << " of " << rates.values);
+  REQUIRE(clones.values > 10000);
+  CHECK(clones.mean() < 5.0);
+  CHECK(clones.shareAbove() < 0.01);
+  CHECK(rates.shareAbove() > 0.08);
+}
