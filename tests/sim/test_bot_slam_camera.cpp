@@ -80,3 +80,42 @@ TEST_CASE("trackers on the SLAM camera: the ego-motion covariance from pose clon
   CHECK(clones.shareAbove() < 0.01);
   CHECK(rates.shareAbove() > 0.08);
 }
+
+TEST_CASE("room_walkers with MonoSLAMBOT: trackers in their ANEES band for 80% of the frames (issue 17's bar)",
+          "[bot][scenario][statistical][slow]") {
+  // The issue's bar: 20 runs of 20 s, at the scenario's seed 7 and at seed 8; per frame the
+  // NEES of every tracker from its 10th frame on, pooled over the runs, inside the two-sided
+  // 95% band for that many 6-dof values in at least 80% of the frames. NOT MET: measured with
+  // the IMM of the file, 0.10 at seed 7 and 0.02 at seed 8 by `slambot mc` (from the run's
+  // frame 10), pooled ANEES 12.0 and 36.6 (the single constant-velocity model of the first
+  // version: 1724 and 1561, 0.005 and 0.000). docs/bot.md, section 17, says what is left.
+  for (std::uint64_t seed : {7u, 8u}) {
+    sim::Scenario s = load({"estimator.type=monoslambot"});
+    s.seed = seed;
+    std::map<int, std::pair<double, long long>> per_frame;  // frame -> (sum, values)
+    for (int run = 0; run < 20; ++run) {
+      sim::RunOptions ro;
+      ro.run = static_cast<std::uint64_t>(run);
+      ro.record_trackers = true;
+      const sim::RunResult r = sim::runEstimator(s, ro);
+      REQUIRE(r.trackers_recorded);
+      std::map<int, int> first;
+      for (const sim::TrackerRecord& t : r.tracker_records) {
+        const int f0 = first.emplace(t.id, t.frame).first->second;
+        if (t.frame - f0 < 10 || !std::isfinite(t.nees)) continue;
+        auto& pf = per_frame[t.frame];
+        pf.first += t.nees;
+        ++pf.second;
+      }
+    }
+    int inside = 0;
+    for (const auto& [frame, pf] : per_frame) {
+      const sim::ChiSquareBand b = sim::aneesBand(6, static_cast<int>(pf.second), 0.95);
+      const double m = pf.first / static_cast<double>(pf.second);
+      inside += (m >= b.lower && m <= b.upper) ? 1 : 0;
+    }
+    const double fraction = static_cast<double>(inside) / static_cast<double>(per_frame.size());
+    INFO("seed " << seed << ": " << inside << " of " << per_frame.size() << " frames in band (" << fraction << ")");
+    CHECK(fraction >= 0.8);
+  }
+}
