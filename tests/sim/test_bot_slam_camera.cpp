@@ -119,3 +119,25 @@ TEST_CASE("room_walkers with MonoSLAMBOT: trackers in their ANEES band for 80% o
     CHECK(fraction >= 0.8);
   }
 }
+
+TEST_CASE("estimator.trackers.modes: at least two, and not beside sigma_acc", "[bot][unit]") {
+  auto errors = [](const std::vector<std::string>& o) {
+    const sim::LoadResult lr =
+        sim::loadScenarioFile(std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/room_walkers.yaml", o);
+    std::string all;
+    for (const auto& e : lr.errors) all += sim::formatDiagnostic(e) + "\n";
+    return all;
+  };
+  CHECK(errors({}).empty());
+  CHECK(errors({"estimator.trackers.modes=[{sigma_acc: 0.1, sigma_acc_vertical: 0.1, sojourn_s: 3}]"})
+            .find("estimator.trackers.modes: expected at least 2 motion modes") != std::string::npos);
+  CHECK(errors({"estimator.trackers.sigma_acc=0.5"}).find("give either 'modes' or 'sigma_acc'") != std::string::npos);
+  CHECK(errors({"estimator.trackers.modes=[{sigma_acc: 0.1, sigma_acc_vertical: 0.1, sojourn_s: 3}, "
+                "{sigma_acc: 3, sigma_acc_vertical: 3, sojourn_s: 0}]"})
+            .find("estimator.trackers.modes[1].sojourn_s") != std::string::npos);
+  const sim::LoadResult ok = sim::loadScenarioFile(std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/room_walkers.yaml", {});
+  REQUIRE(ok.scenario);
+  REQUIRE(ok.scenario->estimator.trackers.bank.bot.modes.size() == 2);
+  CHECK(ok.scenario->estimator.trackers.bank.bot.modes[1].sigma_acc == 3.0);
+  CHECK(ok.scenario->estimator.trackers.bank.bot.modes[1].sojourn == 3.0);
+}
