@@ -18,10 +18,10 @@ EgoMotion egoMotionBetween(const SE3& T_wc_a, const SE3& T_wc_b, double dt, Mat6
   assert(dt > 0.0);
   // p_w = R_a p_a + t_a = R_b p_b + t_b  =>  p_b = R_b^T R_a p_a + R_b^T (t_a - t_b).
   EgoMotion m;
-  const Mat3 RbT = T_wc_b.R.transpose();
-  m.R = RbT * T_wc_a.R;
-  m.T = RbT * (T_wc_a.t - T_wc_b.t);
+  m.R = T_wc_b.R.transpose() * T_wc_a.R;
+  m.T = T_wc_b.R.transpose() * (T_wc_a.t - T_wc_b.t);
   m.dt = dt;
+  const Mat3 RbT = T_wc_b.R.transpose();
   m.up = RbT.col(2);
   // With a -> (R_a Exp(ta), t_a + pa), b -> (R_b Exp(tb), t_b + pb):
   //   R' = Exp(-tb) R Exp(ta) = R Exp(ta - R^T tb) to first order,
