@@ -348,7 +348,11 @@ BearingOnlyTracker::UpdateResult BearingOnlyTracker::update(const Eigen::Vector2
     if (!rj.accepted) ll[j] = -std::numeric_limits<double>::infinity();
     best = std::max(best, ll[j]);
   }
-  if (std::isfinite(best)) {
+  if (!std::isfinite(best)) {
+    r.accepted = false;  // no mode could use it: nothing was applied
+    return r;
+  }
+  {
     double total = 0.0;
     for (std::size_t j = 0; j < n; ++j) total += (mu_[j] *= std::exp(ll[j] - best));
     if (total > 0.0)

@@ -86,9 +86,9 @@ TEST_CASE("room_walkers with MonoSLAMBOT: trackers in their ANEES band for 80% o
   // The issue's bar: 20 runs of 20 s, at the scenario's seed 7 and at seed 8; per frame the
   // NEES of every tracker from its 10th frame on, pooled over the runs, inside the two-sided
   // 95% band for that many 6-dof values in at least 80% of the frames. NOT MET: measured with
-  // the IMM of the file, 0.10 at seed 7 and 0.02 at seed 8 by `slambot mc` (from the run's
-  // frame 10), pooled ANEES 12.0 and 36.6 (the single constant-velocity model of the first
-  // version: 1724 and 1561, 0.005 and 0.000). docs/bot.md, section 17, says what is left.
+  // the IMM of the file, 51 of 543 frames (0.094) at seed 7 and 13 of 542 (0.024) at seed 8,
+  // pooled ANEES 12.0 and 36.6 by `slambot mc` (the first version, single constant-velocity
+  // model and rates-only ego-motion covariance: 0.000 and 0.004, ANEES 1724 and 1561). docs/bot.md, section 17, says what is left.
   for (std::uint64_t seed : {7u, 8u}) {
     sim::Scenario s = load({"estimator.type=monoslambot"});
     s.seed = seed;

@@ -981,7 +981,7 @@ TEST_CASE("process noise with a vertical part: none along world up when its sd i
   CHECK(std::abs(m.up.dot(Qu * m.up)) < 1e-18);
 }
 
-TEST_CASE("an IMM of identical modes is the single model; transitions follow the sojourn times", "[bot][unit]") {
+TEST_CASE("an IMM of identical modes is the single model, and transitions follow the sojourn times", "[bot][unit]") {
   const Pinhole cam;
   BotOptions single;
   single.sigma_acc = 0.4;

@@ -176,9 +176,11 @@ TEST_CASE("MonoSlamBot: static features enter the map, moving ones get trackers"
   CHECK(static_records == decided_static);
   CHECK(moving_records == decided_moving);
   CHECK(bot.report().candidates == bot.classifier().pendingCount());
-  // Correlated rays: keyframes were taken, at most max_keyframes clones are kept.
+  // Correlated rays: keyframes were taken, at most max_keyframes clones are kept, plus the
+  // one clone of the last frame's pose for the trackers' ego-motion (there are trackers).
   CHECK(keyframes > 0);
-  CHECK(bot.slam().poseCloneCount() <= botOptions().max_keyframes);
+  REQUIRE(bot.trackers().size() > 0);
+  CHECK(bot.slam().poseCloneCount() <= botOptions().max_keyframes + 1);
   // The trackers ride on the SLAM camera of the last frame.
   CHECK(bot.trackerPose().t == bot.slam().camera().T_wc.t);
 }
@@ -260,7 +262,9 @@ TEST_CASE("MonoSlamBot with an oracle: no classifier, routing by the labels", "[
   }
   CHECK(bot.classifier().records().empty());
   CHECK(bot.classifier().pendingCount() == 0);
-  CHECK(bot.slam().poseCloneCount() == 0);
+  // No keyframes without the classifier; the one clone is the last frame's pose, kept for
+  // the trackers' ego-motion while there are trackers.
+  CHECK(bot.slam().poseCloneCount() == (bot.trackers().size() > 0 ? 1 : 0));
   // Without a classifier static features enter the map from the first frame on (MonoSLAM
   // adds them while fewer than min_matched = 20 are matched).
   CHECK(mappedIds(bot).size() >= 12);
