@@ -10,7 +10,6 @@ per-frame pooled mean over every run's trackers is compared with its two-sided 9
 band (6 dof per value), the fraction of frames inside it reported as `in band`."""
 import csv, sys, math
 import numpy as np
-from scipy.stats import chi2 as _chi2  # noqa: F401 (optional)
 
 def band(n, dof=6, p=0.95):
     from scipy.stats import chi2
