@@ -324,6 +324,33 @@ TEST_CASE("botToWorld refuses points at or near infinity", "[bot][unit]") {
 // ---------------------------------------------------------------------------------------------
 // Ego-motion and noise-free propagation
 
+TEST_CASE("egoMotionBetween's Jacobians w.r.t. the two poses match central differences", "[bot][jacobian]") {
+  // tau(da, db) = the ego-motion perturbation that takes egoMotionBetween(a, b) to
+  // egoMotionBetween(a (+) da, b (+) db): [T' - T ; Log(R^T R')].
+  const std::vector<NamedPose> poses = testPoses();
+  for (const NamedPose& a : poses) {
+    for (const NamedPose& b : poses) {
+      INFO("from " << a.name << " to " << b.name);
+      Mat6 J_a, J_b;
+      const EgoMotion m = egoMotionBetween(a.T, b.T, 0.04, &J_a, &J_b);
+      auto tau = [&](const Eigen::VectorXd& d) {
+        const EgoMotion p = egoMotionBetween(posePlus(a.T, d.head<6>()), posePlus(b.T, d.tail<6>()), 0.04);
+        Eigen::VectorXd out(6);
+        out << p.T - m.T, so3Log(m.R.transpose() * p.R);
+        return out;
+      };
+      Eigen::VectorXd steps(12);
+      for (int i = 0; i < 12; ++i) steps(i) = 1e-6;
+      const NumericJacobian num = numericWithSteps(tau, Eigen::VectorXd::Zero(12).eval(), steps, 1e-6);
+      Eigen::Matrix<double, 6, 12> J;
+      J << J_a, J_b;
+      CHECK_COLUMNS_NEAR(J, num);
+      // Nothing else in the ego-motion changes.
+      CHECK(m.cov.isZero(0.0));
+    }
+  }
+}
+
 TEST_CASE("egoMotionBetween moves a static point's camera coordinates by p_b = R p_a + T", "[bot][unit]") {
   const std::vector<NamedPose> poses = testPoses();
   const Vec3 points_w[] = {Vec3(1.0, 2.0, 3.0), Vec3(-4.0, 0.5, 0.0), Vec3(2001.0, -1499.0, 28.0)};
@@ -919,4 +946,81 @@ TEST_CASE("tracker bank estimates map the covariance to the world and add the po
     CHECK_MATRIX_NEAR(with[i].P, J_y_x * t->P() * J_y_x.transpose() + J_y_pose * P_pose * J_y_pose.transpose(), 1e-14);
     CHECK(with[i].P == with[i].P.transpose());
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Process noise with a vertical part, and the IMM of motion modes
+
+TEST_CASE("process noise with a vertical part: none along world up when its sd is 0, isotropic when equal",
+          "[bot][unit]") {
+  const Vec7 x0 = testStates()[0].x;
+  Mat7 P0 = Mat7::Identity() * 0.01;
+  P0(3, 3) = 0.02;
+  const SE3 a = pose(Vec3(0.3, -1.1, 0.4), Vec3(1.2, -0.7, 1.5));
+  const SE3 b = pose(Vec3(0.35, -1.0, 0.45), Vec3(1.25, -0.68, 1.52));
+  const EgoMotion m = egoMotionBetween(a, b, 0.05);
+  CHECK_MATRIX_NEAR(m.up, b.R.transpose() * Vec3::UnitZ(), 1e-15);
+  Vec7 xn = x0, xi = x0, xv = x0, x_nothing = x0;
+  Mat7 Pn = P0, Pi = P0, Pv = P0, P_nothing = P0;
+  botPredictMoments(&xi, &Pi, m, 0.7, -1.0);       // isotropic (the first version)
+  botPredictMoments(&xn, &Pn, m, 0.7, 0.7);        // equal parts
+  botPredictMoments(&xv, &Pv, m, 0.7, 0.0);        // horizontal only
+  botPredictMoments(&x_nothing, &P_nothing, m, 0.0, 0.0);
+  CHECK_MATRIX_NEAR(Pn, Pi, 1e-15);
+  CHECK(xv == xi);
+  // The added noise, in C_{k+1}: position block Q_X = E[w^2] (dt^2/2)^2 (sh^2 (I - up up^T) + sv^2 up up^T).
+  const Mat7 Q = Pv - P_nothing;
+  const double w2 = x0(3) * x0(3) + P0(3, 3);
+  const double dt = 0.05;
+  const Mat3 H = Mat3::Identity() - m.up * m.up.transpose();
+  const Mat3 QX = Q.block<3, 3>(0, 0), QXu = Q.block<3, 3>(0, 4), Qu = Q.block<3, 3>(4, 4);
+  const Mat3 H2 = 0.49 * w2 * H;
+  CHECK_MATRIX_NEAR(QX, (std::pow(dt * dt / 2, 2) * H2).eval(), 1e-15);
+  CHECK_MATRIX_NEAR(Qu, (dt * dt * H2).eval(), 1e-15);
+  CHECK_MATRIX_NEAR(QXu, (dt * dt * dt / 2 * H2).eval(), 1e-15);
+  CHECK(std::abs(m.up.dot(Qu * m.up)) < 1e-18);
+}
+
+TEST_CASE("an IMM of identical modes is the single model, and transitions follow the sojourn times", "[bot][unit]") {
+  const Pinhole cam;
+  BotOptions single;
+  single.sigma_acc = 0.4;
+  single.sigma_acc_vertical = 0.05;
+  BotOptions imm = single;
+  imm.modes = {{0.4, 0.05, 2.0}, {0.4, 0.05, 0.5}, {0.4, 0.05, 1.0}};
+  BearingOnlyTracker ts(cam, single, Vec2(300.0, 200.0), 1.0);
+  BearingOnlyTracker ti(cam, imm, Vec2(300.0, 200.0), 1.0);
+  REQUIRE(ti.modeProbabilities().size() == 3);
+  CHECK(ti.modeProbabilities()[0] == Approx(2.0 / 3.5));
+  const Vec3 c(0.0, 0.0, 1.0);
+  Vec3 p_w(0.5, 4.0, 1.2);
+  const Vec3 v_w(0.3, -0.2, 0.0);
+  SE3 prev = circlingPose(c, 3.0, 0.0);
+  for (int k = 1; k <= 30; ++k) {
+    const SE3 now = circlingPose(c, 3.0, 0.02 * k);
+    const EgoMotion m = egoMotionBetween(prev, now, 0.05);
+    ts.predict(m);
+    ti.predict(m);
+    p_w += 0.05 * v_w;
+    Vec2 uv;
+    REQUIRE(botMeasure(cam, botState(now.R.transpose() * (p_w - now.t), 1.0, Vec3::Zero()), &uv));
+    uv += Vec2(0.3 * std::sin(k), -0.2 * std::cos(k));
+    const auto rs = ts.update(uv, 1.0);
+    const auto ri = ti.update(uv, 1.0);
+    CHECK(rs.accepted == ri.accepted);
+    CHECK(rs.chi2 == Approx(ri.chi2).epsilon(1e-9));
+    prev = now;
+  }
+  CHECK_MATRIX_NEAR(ti.x(), ts.x(), 1e-9 * ts.x().norm());
+  CHECK_MATRIX_NEAR(ti.P(), ts.P(), 1e-9 * ts.P().norm());
+  // Identical likelihoods leave the mode probabilities to the chain: mu_30 = mu_0 T^30.
+  Eigen::RowVectorXd mu(3);
+  mu << 2.0 / 3.5, 0.5 / 3.5, 1.0 / 3.5;
+  for (int k = 0; k < 30; ++k) mu = mu * botModeTransitions(imm.modes, 0.05);
+  for (int j = 0; j < 3; ++j) CHECK(ti.modeProbabilities()[static_cast<std::size_t>(j)] == Approx(mu(j)).epsilon(1e-9));
+  const Eigen::MatrixXd T = botModeTransitions(imm.modes, 0.1);
+  CHECK(T(0, 0) == Approx(std::exp(-0.05)));
+  CHECK(T(1, 1) == Approx(std::exp(-0.2)));
+  CHECK(T(1, 0) == Approx((1.0 - std::exp(-0.2)) / 2));
+  for (int i = 0; i < 3; ++i) CHECK(T.row(i).sum() == Approx(1.0));
 }
