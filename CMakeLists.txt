@@ -35,7 +35,10 @@ find_package(box2d 2.4 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(Boost 1.74 REQUIRED)  # Boost.Math (header-only): chi-square quantiles
+# Boost.Math (header-only): chi-square quantiles; Boost.Graph (libboost-graph-dev): the
+# Boykov-Kolmogorov max-flow of slam/detection (header-only, but found as a component so that a
+# missing package fails here).
+find_package(Boost 1.74 REQUIRED COMPONENTS graph)
 # OSMesa (Mesa's off-screen software rasteriser) for render/gl; libOSMesa exports the GL
 # entry points itself, so no libGL is linked (the GL headers come from libgl-dev).
 find_package(PkgConfig REQUIRED)
@@ -73,7 +76,7 @@ file(GLOB_RECURSE SLAM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/slam/*.cpp)
 list(FILTER SLAM_SOURCES EXCLUDE REGEX "/slam/frontend/")
 add_library(slam STATIC ${SLAM_SOURCES})
 target_include_directories(slam PUBLIC ${CMAKE_SOURCE_DIR})
-# Boost.Math (header-only) for chi-square quantiles; otherwise Eigen only.
+# Boost.Math and Boost.Graph (header-only parts) privately; otherwise Eigen only.
 target_link_libraries(slam PUBLIC Eigen3::Eigen PRIVATE Boost::headers)
 # The image front end, the one part of slam/ that uses OpenCV (privately: its header is Eigen only).
 file(GLOB SLAM_FRONTEND_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/slam/frontend/*.cpp)
