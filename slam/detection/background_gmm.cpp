@@ -62,6 +62,7 @@ LabelImage BackgroundGmm::apply(const ImageU8& image, BackgroundCosts* costs) {
     costs->background.assign(image.pixels(), 0.0f);
   }
 
+  long shadows = 0;
   const std::size_t n_pixels = image.pixels();
   for (std::size_t p = 0; p < n_pixels; ++p) {
     float x[3];
@@ -132,6 +133,36 @@ LabelImage BackgroundGmm::apply(const ImageU8& image, BackgroundCosts* costs) {
       for (int i = n - 1; i > 0 && !(alpha < W[i - 1]); --i) swapSlots(i, i - 1);
     }
     modes_used_[p] = static_cast<std::uint8_t>(n);
+    // Shadow test on the updated model, only where no mode explained the sample: the modes in
+    // decreasing weight until their cumulated weight passes TB (each tested before its weight
+    // is added, as MOG2 does).
+    if (!background && options_.detect_shadows) {
+      float tested = 0.0f;
+      for (int k = 0; k < n; ++k) {
+        float num = 0.0f, den = 0.0f;
+        for (int c = 0; c < C; ++c) {
+          num += x[c] * M[k * C + c];
+          den += M[k * C + c] * M[k * C + c];
+        }
+        if (den == 0.0f) break;
+        if (num <= den && num >= options_.shadow_tau * den) {
+          const float a = num / den;
+          float d2a = 0.0f;
+          for (int c = 0; c < C; ++c) {
+            const float e = a * M[k * C + c] - x[c];
+            d2a += e * e;
+          }
+          nearest = std::min(nearest, d2a / (V[k] * a * a));
+          if (d2a < Tb * V[k] * a * a) {
+            background = true;  // a shadow: background in the mask
+            ++shadows;
+            break;
+          }
+        }
+        tested += W[k];
+        if (tested > TB) break;
+      }
+    }
     mask.labels[p] = background ? 0 : 1;
 
     if (costs) {
@@ -143,6 +174,7 @@ LabelImage BackgroundGmm::apply(const ImageU8& image, BackgroundCosts* costs) {
       costs->background[p] = cost;
     }
   }
+  last_shadows_ = shadows;
   return mask;
 }
 

@@ -2,8 +2,8 @@
 // Per-pixel adaptive Gaussian-mixture background model (Zivkovic, ICPR 2004; Zivkovic and van
 // der Heijden, Pattern Recognition Letters 27(7), 2006): up to K isotropic Gaussians per pixel,
 // the number of modes chosen online by the complexity-reduction prior. The update follows the
-// order of OpenCV's BackgroundSubtractorMOG2 (without shadow detection) step for step, so that on
-// a static camera the two masks agree (tests/slam/test_background_gmm.cpp, docs/detection.md);
+// order of OpenCV's BackgroundSubtractorMOG2 step for step, shadow test included, so that on a
+// static camera the two masks agree (tests/slam/test_background_gmm.cpp, docs/detection.md);
 // unlike MOG2 it also returns, per pixel, the cost the MRF needs (the background's negative
 // log-likelihood, see BackgroundCosts) and exposes its modes so that a moving camera can warp them.
 
@@ -26,6 +26,11 @@ struct GmmOptions {
   float complexity_reduction = 0.05f; ///< c_T, the Dirichlet prior that prunes weak modes (0: Stauffer-Grimson)
   /// Learning rate; < 0 uses the history schedule above (MOG2's default, learningRate = -1).
   double learning_rate = -1.0;
+  /// Shadow test (Prati, Mikic, Trivedi and Cucchiara, PAMI 25(7), 2003, as MOG2 does it): a
+  /// pixel no background mode explains but that is a darker copy of one, x = a mu with
+  /// tau <= a <= 1 within the variance threshold, is a shadow and labelled background. MOG2's default.
+  bool detect_shadows = true;
+  float shadow_tau = 0.5f;  ///< tau: the darkest a shadow may be, as a fraction of the background (MOG2 0.5)
 };
 
 /// Per-pixel data costs for the MAP-MRF labelling, both in units of negative log-likelihood.
@@ -33,8 +38,9 @@ struct GmmOptions {
 /// before the first mode the sample fits, while the cumulated weight is below TB): the exponent
 /// of the nearest background Gaussian, its normalisation left out. The foreground cost is the
 /// constant 0.5 Tb (GmmOptions::var_threshold), so that background[p] < 0.5 Tb exactly when MOG2
-/// calls the pixel background, and an MRF without smoothing returns MOG2's mask. A pixel with no
-/// background mode yet has +infinity.
+/// calls the pixel background, and an MRF without smoothing returns MOG2's mask. A shadow pixel
+/// (GmmOptions::detect_shadows) has the same form of cost for the darkened mode, 0.5 |a mu - x|^2 /
+/// (a^2 var), so shadows count as background. A pixel with no background mode yet has +infinity.
 struct BackgroundCosts {
   int width = 0;
   int height = 0;
@@ -52,6 +58,9 @@ class BackgroundGmm {
   /// the model before this frame's update, as the mask is).
   LabelImage apply(const ImageU8& image, BackgroundCosts* costs = nullptr);
 
+  /// Pixels the last apply() found to be shadows (labelled background in its mask).
+  long lastShadowPixels() const { return last_shadows_; }
+
   /// Frames seen since the model was (re)started.
   int frames() const { return frames_; }
   const GmmOptions& options() const { return options_; }
@@ -64,6 +73,7 @@ class BackgroundGmm {
   GmmOptions options_;
   int width_ = 0, height_ = 0, channels_ = 0;
   int frames_ = 0;
+  long last_shadows_ = 0;
   // Per pixel, max_modes slots, sorted by decreasing weight: weight and variance, and the means.
   std::vector<float> weight_;
   std::vector<float> variance_;

@@ -48,6 +48,12 @@ LabelImage labelIcm(const DataTerm& data, const MrfOptions& options, IcmReport* 
   LabelImage l = labelPerPixel(data);
   const int w = data.width, h = data.height;
   const double beta = options.smoothness;
+  // A pixel's decision depends only on its data term and its four neighbours, and a tie keeps
+  // the label, so a pixel none of whose neighbours changed since its last visit would decide
+  // the same again: each sweep visits only the pixels marked active, which gives the labelling
+  // of full raster sweeps (checked against them in tests/slam/test_mrf_labelling.cpp) at a
+  // fraction of the cost once few labels move.
+  std::vector<std::uint8_t> active(l.pixels(), 1), next(l.pixels(), 0);
   IcmReport rep;
   while (rep.sweeps < options.icm_max_sweeps) {
     ++rep.sweeps;
@@ -55,26 +61,29 @@ LabelImage labelIcm(const DataTerm& data, const MrfOptions& options, IcmReport* 
     for (int r = 0; r < h; ++r)
       for (int c = 0; c < w; ++c) {
         const std::size_t p = static_cast<std::size_t>(r) * w + c;
+        if (!active[p]) continue;
+        active[p] = 0;
         int fg_neighbours = 0, neighbours = 0;
-        auto look = [&](std::size_t q) {
-          ++neighbours;
-          fg_neighbours += l.labels[q];
-        };
-        if (c > 0) look(p - 1);
-        if (c + 1 < w) look(p + 1);
-        if (r > 0) look(p - w);
-        if (r + 1 < h) look(p + w);
+        if (c > 0) ++neighbours, fg_neighbours += l.labels[p - 1];
+        if (c + 1 < w) ++neighbours, fg_neighbours += l.labels[p + 1];
+        if (r > 0) ++neighbours, fg_neighbours += l.labels[p - w];
+        if (r + 1 < h) ++neighbours, fg_neighbours += l.labels[p + w];
         // Local energy of each label: its data cost and beta per neighbour that disagrees.
         const double e_bg = data.background[p] + beta * fg_neighbours;
         const double e_fg = data.foreground[p] + beta * (neighbours - fg_neighbours);
         const std::uint8_t best = e_fg < e_bg ? 1 : e_bg < e_fg ? 0 : l.labels[p];
-        if (best != l.labels[p]) {
-          l.labels[p] = best;
-          ++changed;
-        }
+        if (best == l.labels[p]) continue;
+        l.labels[p] = best;
+        ++changed;
+        // Neighbours after p in raster order are revisited in this sweep, those before in the next.
+        if (c > 0) next[p - 1] = 1;
+        if (r > 0) next[p - w] = 1;
+        if (c + 1 < w) active[p + 1] = 1;
+        if (r + 1 < h) active[p + w] = 1;
       }
     rep.changed += changed;
     if (changed == 0) break;
+    active.swap(next);
   }
   if (report) *report = rep;
   return l;

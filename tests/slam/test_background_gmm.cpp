@@ -19,11 +19,14 @@ struct Agreement {
   double worst_frame = 1.0;
 };
 
-Agreement compareWithMog2(int frames, bool grey) {
+// MOG2 marks shadows 127; they are background in our mask.
+Agreement compareWithMog2(int frames, bool grey, bool shadows) {
   cv::VideoCapture cap(detection_test::kVideo);
   REQUIRE(cap.isOpened());
-  cv::Ptr<cv::BackgroundSubtractorMOG2> mog2 = cv::createBackgroundSubtractorMOG2(500, 16.0, false);
-  BackgroundGmm gmm;
+  cv::Ptr<cv::BackgroundSubtractorMOG2> mog2 = cv::createBackgroundSubtractorMOG2(500, 16.0, shadows);
+  GmmOptions o;
+  o.detect_shadows = shadows;
+  BackgroundGmm gmm(o);
   Agreement a;
   cv::Mat frame, g, ref;
   for (int f = 0; f < frames; ++f) {
@@ -37,7 +40,7 @@ Agreement compareWithMog2(int frames, bool grey) {
     for (int r = 0; r < ref.rows; ++r)
       for (int c = 0; c < ref.cols; ++c) {
         const std::size_t p = static_cast<std::size_t>(r) * ref.cols + c;
-        const bool m = ref.at<std::uint8_t>(r, c) != 0, o = ours.labels[p] != 0;
+        const bool m = ref.at<std::uint8_t>(r, c) == 255, o = ours.labels[p] != 0;
         same += m == o;
         a.ours_fg += o;
         a.mog2_fg += m;
@@ -58,11 +61,11 @@ TEST_CASE("GMM background model agrees with OpenCV MOG2 on vtest.avi", "[unit][d
     WARN("shared/external/video not found beside the checkout; test not run");
     return;
   }
-  for (const bool grey : {false, true}) {
+  for (const auto& [grey, shadows] : std::vector<std::pair<bool, bool>>{{false, true}, {false, false}, {true, true}}) {
     // 120 frames (12 s of video): past the 1/(2n) start-up, people walking through.
-    const Agreement a = compareWithMog2(120, grey);
+    const Agreement a = compareWithMog2(120, grey, shadows);
     const double rate = a.same / a.pixels;
-    INFO(std::fixed << std::setprecision(0) << (grey ? "grey" : "colour") << ": " << a.pixels - a.same
+    INFO(std::fixed << std::setprecision(0) << (grey ? "grey" : "colour") << (shadows ? " with" : " without") << " shadows: " << a.pixels - a.same
                     << " pixels differ of " << a.pixels << ", worst frame " << std::setprecision(7) << a.worst_frame
                     << ", foreground pixels ours " << std::setprecision(0) << a.ours_fg << " MOG2 " << a.mog2_fg);
     CHECK(a.mog2_fg > 1e5);  // the comparison sees real foreground

@@ -3,6 +3,7 @@
 // both return the per-pixel decision.
 #include <catch2/catch.hpp>
 #include <limits>
+#include <utility>
 
 #include "slam/detection/mrf_labelling.hpp"
 #include "slam/util/rng.hpp"
@@ -33,7 +34,45 @@ double bruteForceMinimum(const DataTerm& d, const MrfOptions& o) {
   return best;
 }
 
+// ICM with full raster sweeps, the plain form of the algorithm.
+LabelImage icmFullSweeps(const DataTerm& d, const MrfOptions& o, int* sweeps) {
+  LabelImage l = labelPerPixel(d);
+  const int w = d.width, h = d.height;
+  for (*sweeps = 1; *sweeps <= o.icm_max_sweeps; ++*sweeps) {
+    int changed = 0;
+    for (int r = 0; r < h; ++r)
+      for (int c = 0; c < w; ++c) {
+        const int p = r * w + c;
+        int fg = 0, n = 0;
+        for (const auto& [dr, dc] : {std::pair{0, -1}, std::pair{0, 1}, std::pair{-1, 0}, std::pair{1, 0}})
+          if (r + dr >= 0 && r + dr < h && c + dc >= 0 && c + dc < w) ++n, fg += l.labels[(r + dr) * w + c + dc];
+        const double e0 = d.background[p] + o.smoothness * fg, e1 = d.foreground[p] + o.smoothness * (n - fg);
+        const std::uint8_t best = e1 < e0 ? 1 : e0 < e1 ? 0 : l.labels[p];
+        changed += best != l.labels[p];
+        l.labels[p] = best;
+      }
+    if (changed == 0) break;
+  }
+  *sweeps = std::min(*sweeps, o.icm_max_sweeps);
+  return l;
+}
+
 }  // namespace
+
+TEST_CASE("ICM with its active-pixel list equals ICM with full sweeps", "[unit][detection]") {
+  slam::Rng rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    DataTerm d = randomTerm(37, 23, rng);
+    MrfOptions o;
+    o.smoothness = rng.uniform(0.5, 6.0);
+    o.icm_max_sweeps = trial % 4 == 0 ? 2 : 50;
+    IcmReport rep;
+    int sweeps = 0;
+    const LabelImage fast = labelIcm(d, o, &rep);
+    CHECK(fast.labels == icmFullSweeps(d, o, &sweeps).labels);
+    CHECK(rep.sweeps == sweeps);
+  }
+}
 
 TEST_CASE("graph cut reaches the brute-force minimum of small Potts energies, ICM does not go below", "[unit][detection]") {
   slam::Rng rng(20261222);
