@@ -59,7 +59,7 @@ LabelImage BackgroundGmm::apply(const ImageU8& image, BackgroundCosts* costs) {
     costs->width = width_;
     costs->height = height_;
     costs->foreground = fg_cost;
-    costs->background.assign(image.pixels(), 0.0f);
+    costs->background.resize(image.pixels());
   }
 
   long shadows = 0;

@@ -14,13 +14,18 @@ namespace slam::detection {
 
 DataTerm dataTerm(const BackgroundCosts& costs, const MrfOptions& options) {
   DataTerm d;
+  dataTerm(costs, options, &d);
+  return d;
+}
+
+void dataTerm(const BackgroundCosts& costs, const MrfOptions& options, DataTerm* out) {
+  DataTerm& d = *out;
   d.width = costs.width;
   d.height = costs.height;
   d.background.resize(costs.background.size());
   d.foreground.assign(costs.background.size(), static_cast<double>(costs.foreground));
   for (std::size_t p = 0; p < costs.background.size(); ++p)
     d.background[p] = std::min(static_cast<double>(costs.background[p]), options.max_background_cost);
-  return d;
 }
 
 double labellingEnergy(const DataTerm& data, const LabelImage& labels, const MrfOptions& options) {

@@ -38,6 +38,8 @@ struct DataTerm {
 
 /// D_p(0) = min(GMM background cost, max_background_cost), D_p(1) = the GMM's foreground cost.
 DataTerm dataTerm(const BackgroundCosts& costs, const MrfOptions& options);
+/// The same into `out`, reusing its storage (a video's frames are all the same size).
+void dataTerm(const BackgroundCosts& costs, const MrfOptions& options, DataTerm* out);
 
 /// E(L) for the data term and beta = options.smoothness.
 double labellingEnergy(const DataTerm& data, const LabelImage& labels, const MrfOptions& options);

@@ -30,10 +30,9 @@ FrameResult SegmentationPipeline::process(const ImageU8& image) {
   if (options_.labelling == Labelling::kGmm) {
     r.mask = gmm_.apply(image);
   } else {
-    BackgroundCosts costs;
-    gmm_.apply(image, &costs);
-    const DataTerm d = dataTerm(costs, options_.mrf);
-    r.mask = options_.labelling == Labelling::kIcm ? labelIcm(d, options_.mrf) : cut_.solve(d, options_.mrf);
+    gmm_.apply(image, &costs_);
+    dataTerm(costs_, options_.mrf, &data_);
+    r.mask = options_.labelling == Labelling::kIcm ? labelIcm(data_, options_.mrf) : cut_.solve(data_, options_.mrf);
   }
   return processMask(std::move(r.mask));
 }

@@ -49,6 +49,8 @@ class SegmentationPipeline {
   BackgroundGmm gmm_;
   GraphCutLabeller cut_;
   ObjectTracker tracker_;
+  BackgroundCosts costs_;  // kept between frames: their storage is reused
+  DataTerm data_;
 };
 
 }  // namespace slam::detection
