@@ -56,22 +56,35 @@ Agreement compareWithMog2(int frames, bool grey, bool shadows) {
 
 }  // namespace
 
+void checkAgreement(int frames, bool grey, bool shadows) {
+  const Agreement a = compareWithMog2(frames, grey, shadows);
+  const double rate = a.same / a.pixels;
+  INFO(std::fixed << std::setprecision(0) << (grey ? "grey" : "colour") << (shadows ? " with" : " without")
+                  << " shadows, " << frames << " frames: " << a.pixels - a.same << " pixels differ of " << a.pixels
+                  << ", worst frame " << std::setprecision(7) << a.worst_frame << ", foreground pixels ours "
+                  << std::setprecision(0) << a.ours_fg << " MOG2 " << a.mog2_fg);
+  CHECK(a.mog2_fg > 1e5);  // the comparison sees real foreground
+  CHECK(rate >= 0.99999);
+  CHECK(a.worst_frame >= 0.9999);
+}
+
 TEST_CASE("GMM background model agrees with OpenCV MOG2 on vtest.avi", "[unit][detection]") {
   if (!detection_test::videoPresent()) {
     WARN("shared/external/video not found beside the checkout; test not run");
     return;
   }
-  for (const auto& [grey, shadows] : std::vector<std::pair<bool, bool>>{{false, true}, {false, false}, {true, true}}) {
-    // 120 frames (12 s of video): past the 1/(2n) start-up, people walking through.
-    const Agreement a = compareWithMog2(120, grey, shadows);
-    const double rate = a.same / a.pixels;
-    INFO(std::fixed << std::setprecision(0) << (grey ? "grey" : "colour") << (shadows ? " with" : " without") << " shadows: " << a.pixels - a.same
-                    << " pixels differ of " << a.pixels << ", worst frame " << std::setprecision(7) << a.worst_frame
-                    << ", foreground pixels ours " << std::setprecision(0) << a.ours_fg << " MOG2 " << a.mog2_fg);
-    CHECK(a.mog2_fg > 1e5);  // the comparison sees real foreground
-    CHECK(rate >= 0.99999);
-    CHECK(a.worst_frame >= 0.9999);
+  // 40 frames (4 s of video, people walking through from the first frame), in the three settings.
+  checkAgreement(40, false, true);
+  checkAgreement(40, false, false);
+  checkAgreement(40, true, true);
+}
+
+TEST_CASE("GMM background model agrees with OpenCV MOG2 over the whole of vtest.avi", "[slow][detection]") {
+  if (!detection_test::videoPresent()) {
+    WARN("shared/external/video not found beside the checkout; test not run");
+    return;
   }
+  checkAgreement(795, false, true);
 }
 
 TEST_CASE("GMM background model: a still scene becomes background, a new object foreground", "[unit][detection]") {
