@@ -1,5 +1,6 @@
 #include "slam/detection/background_gmm.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cassert>
 #include <cfloat>
@@ -29,6 +30,36 @@ void BackgroundGmm::reset(const ImageU8& image) {
   variance_.assign(slots, 0.0f);
   mean_.assign(slots * static_cast<std::size_t>(channels_), 0.0f);
   modes_used_.assign(image.pixels(), 0);
+}
+
+long BackgroundGmm::warp(const Eigen::Matrix3d& H_new_old) {
+  if (frames_ == 0) return 0;
+  const Eigen::Matrix3d H_old_new = H_new_old.inverse();
+  const int K = options_.max_modes, C = channels_;
+  std::vector<float> weight(weight_.size(), 0.0f), variance(variance_.size(), 0.0f), mean(mean_.size(), 0.0f);
+  std::vector<std::uint8_t> used(modes_used_.size(), 0);
+  long uncovered = 0;
+  for (int r = 0; r < height_; ++r)
+    for (int c = 0; c < width_; ++c) {
+      const Eigen::Vector3d x = H_old_new * Eigen::Vector3d(c, r, 1.0);
+      const std::size_t q = static_cast<std::size_t>(r) * width_ + c;
+      const double u = x(0) / x(2), v = x(1) / x(2);
+      if (!(u >= -0.5 && u < width_ - 0.5 && v >= -0.5 && v < height_ - 0.5)) {  // also NaN (x(2) = 0)
+        ++uncovered;
+        continue;
+      }
+      const long us = std::lround(u), vs = std::lround(v);
+      const std::size_t p = static_cast<std::size_t>(vs) * width_ + us;
+      used[q] = modes_used_[p];
+      std::copy_n(&weight_[p * K], K, &weight[q * K]);
+      std::copy_n(&variance_[p * K], K, &variance[q * K]);
+      std::copy_n(&mean_[p * K * C], K * C, &mean[q * K * C]);
+    }
+  weight_.swap(weight);
+  variance_.swap(variance);
+  mean_.swap(mean);
+  modes_used_.swap(used);
+  return uncovered;
 }
 
 LabelImage BackgroundGmm::apply(const ImageU8& image, BackgroundCosts* costs) {

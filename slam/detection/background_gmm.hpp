@@ -7,6 +7,7 @@
 // unlike MOG2 it also returns, per pixel, the cost the MRF needs (the background's negative
 // log-likelihood, see BackgroundCosts) and exposes its modes so that a moving camera can warp them.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
@@ -57,6 +58,12 @@ class BackgroundGmm {
   /// a new model. `costs`, when given, receives the MRF data costs of this frame (computed from
   /// the model before this frame's update, as the mask is).
   LabelImage apply(const ImageU8& image, BackgroundCosts* costs = nullptr);
+
+  /// Carry the model into a new view: pixel x of the new view takes the mixture of the pixel
+  /// nearest to H_new_old^-1 x in the old view (slam/detection/motion_compensation.hpp gives
+  /// H); a pixel whose source falls outside the old image starts without modes (foreground
+  /// until learnt). Returns how many pixels were uncovered so. No-op before the first frame.
+  long warp(const Eigen::Matrix3d& H_new_old);
 
   /// Pixels the last apply() found to be shadows (labelled background in its mask).
   long lastShadowPixels() const { return last_shadows_; }

@@ -1,0 +1,21 @@
+#pragma once
+// Camera-motion compensation of the background model: the homography that carries the pixels
+// of the previous view into the current one, for a rotation alone (points at infinity) or for a
+// dominant plane (the ground), from the camera's estimated motion; BackgroundGmm::warp applies
+// it to the per-pixel mixtures. Pixel centres are at integer coordinates (slam::Pinhole).
+
+#include <Eigen/Core>
+
+namespace slam::detection {
+
+/// H with x_1 ~ H x_0 for a point at infinity seen from camera 0 and camera 1:
+/// H = K R_c1c0 K^-1, where R_c1c0 turns camera-0 coordinates into camera-1 coordinates.
+Eigen::Matrix3d rotationHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R_c1c0);
+
+/// H with x_1 ~ H x_0 for a point of the plane n_c0^T p_c0 = d_c0 (unit normal n_c0, distance
+/// d_c0 > 0 from camera 0, both in camera-0 coordinates), when p_c1 = R_c1c0 p_c0 + t_c1c0:
+/// H = K (R_c1c0 + t_c1c0 n_c0^T / d_c0) K^-1 (Hartley and Zisserman, 2nd ed., result 13.1).
+Eigen::Matrix3d planeHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R_c1c0,
+                                const Eigen::Vector3d& t_c1c0, const Eigen::Vector3d& n_c0, double d_c0);
+
+}  // namespace slam::detection
