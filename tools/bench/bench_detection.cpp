@@ -89,6 +89,17 @@ void BM_GmmWithCosts(benchmark::State& state) { gmmBench(state, true); }
 
 void BM_MrfIcm(benchmark::State& state) {
   const Frames& f = frames();
+  // How far ICM's local minimum is above the graph cut's global one on these frames.
+  double gap = 0.0;
+  {
+    det::GraphCutLabeller cut;
+    const det::MrfOptions o;
+    for (const det::DataTerm& d : f.terms) {
+      const double e_cut = det::labellingEnergy(d, cut.solve(d, o), o);
+      gap += (det::labellingEnergy(d, det::labelIcm(d, o), o) - e_cut) / e_cut;
+    }
+  }
+  state.counters["energy_above_cut_pct"] = 100.0 * gap / static_cast<double>(f.terms.size());
   std::size_t i = 0;
   det::IcmReport rep;
   double sweeps = 0;

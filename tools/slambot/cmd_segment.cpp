@@ -70,7 +70,9 @@ int runSegment(const SegmentArgs& a) {
   std::vector<det::MotRow> truth;
   if (!a.gt.empty()) truth = det::readMotFile(a.gt);  // throws "file:line: ..." (exit 2)
 
-  cv::VideoCapture cap(a.video);
+  // FFmpeg only: the other back ends (GStreamer, image sequences) add nothing for files and
+  // print their own failures for a file FFmpeg refuses.
+  cv::VideoCapture cap(a.video, cv::CAP_FFMPEG);
   if (!cap.isOpened())
     throw std::invalid_argument(a.video + ": cannot open it as a video (OpenCV with FFmpeg found no decodable stream)");
   const int declared = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_COUNT));
