@@ -140,7 +140,7 @@ TEST_CASE("object tracker: NEES of a constant-velocity object drawn from the mod
   CHECK(total / scored == Approx(4.0).margin(0.15));
 }
 
-TEST_CASE("object tracker: two objects that cross keep their ids; birth, confirmation and death", "[unit][detection]") {
+TEST_CASE("object tracker: two objects that cross keep their ids, birth, confirmation and death", "[unit][detection]") {
   TrackerOptions opt;
   opt.measurement_sd = 2.0;
   ObjectTracker tracker(opt);

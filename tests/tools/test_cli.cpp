@@ -246,6 +246,7 @@ TEST_CASE("every command reports a failure in one form, 'slambot <verb>: <what>'
       {"merge", "merge /nonexistent/batch --out " + mine.string() + "_merged", 2},
       {"render", "render " + kScenarios + "room_static.yaml --frames 5:2 --out " + mine.string() + "_r", 2},
       {"eval", "eval --ref " + a_tum + " --est " + a_tum + " --delta 0", 2},
+      {"segment", "segment " + a_tum + into_mine, 2},
   };
   for (const Case& c : cases) {
     const Result r = run(c.args);
