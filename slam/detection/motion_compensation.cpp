@@ -1,6 +1,8 @@
 #include "slam/detection/motion_compensation.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
 
 namespace slam::detection {
 
@@ -11,6 +13,42 @@ Eigen::Matrix3d rotationHomography(const Eigen::Matrix3d& K, const Eigen::Matrix
 Eigen::Matrix3d planeHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R_c1c0,
                                 const Eigen::Vector3d& t_c1c0, const Eigen::Vector3d& n_c0, double d_c0) {
   return K * (R_c1c0 + t_c1c0 * n_c0.transpose() / d_c0) * K.inverse();
+}
+
+ImageU8 warpImage(const ImageU8& src, const Eigen::Matrix3d& H_src_dst) {
+  ImageU8 dst(src.width, src.height, src.channels);
+  const int C = src.channels;
+  for (int r = 0; r < src.height; ++r)
+    for (int c = 0; c < src.width; ++c) {
+      const Eigen::Vector3d x = H_src_dst * Eigen::Vector3d(c, r, 1.0);
+      double u = x(0) / x(2), v = x(1) / x(2);
+      if (!std::isfinite(u) || !std::isfinite(v)) u = v = 0.0;
+      u = std::clamp(u, 0.0, src.width - 1.0);
+      v = std::clamp(v, 0.0, src.height - 1.0);
+      const int u0 = std::min(static_cast<int>(u), src.width - 2 < 0 ? 0 : src.width - 2);
+      const int v0 = std::min(static_cast<int>(v), src.height - 2 < 0 ? 0 : src.height - 2);
+      const int u1 = std::min(u0 + 1, src.width - 1), v1 = std::min(v0 + 1, src.height - 1);
+      const double a = u - u0, b = v - v0;
+      for (int k = 0; k < C; ++k) {
+        auto at = [&](int uu, int vv) { return static_cast<double>(src.data[(static_cast<std::size_t>(vv) * src.width + uu) * C + k]); };
+        const double val = (1 - b) * ((1 - a) * at(u0, v0) + a * at(u1, v0)) + b * ((1 - a) * at(u0, v1) + a * at(u1, v1));
+        dst.data[(static_cast<std::size_t>(r) * src.width + c) * C + k] = static_cast<std::uint8_t>(std::lround(val));
+      }
+    }
+  return dst;
+}
+
+LabelImage warpLabels(const LabelImage& src, const Eigen::Matrix3d& H_src_dst) {
+  LabelImage dst(src.width, src.height);
+  for (int r = 0; r < src.height; ++r)
+    for (int c = 0; c < src.width; ++c) {
+      const Eigen::Vector3d x = H_src_dst * Eigen::Vector3d(c, r, 1.0);
+      const double u = x(0) / x(2), v = x(1) / x(2);
+      if (!(u >= -0.5 && u < src.width - 0.5 && v >= -0.5 && v < src.height - 0.5)) continue;
+      dst.labels[static_cast<std::size_t>(r) * src.width + c] =
+          src.labels[static_cast<std::size_t>(std::lround(v)) * src.width + std::lround(u)];
+    }
+  return dst;
 }
 
 }  // namespace slam::detection

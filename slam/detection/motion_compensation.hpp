@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 
+#include "slam/detection/image_u8.hpp"
+
 namespace slam::detection {
 
 /// H with x_1 ~ H x_0 for a point at infinity seen from camera 0 and camera 1:
@@ -17,5 +19,15 @@ Eigen::Matrix3d rotationHomography(const Eigen::Matrix3d& K, const Eigen::Matrix
 /// H = K (R_c1c0 + t_c1c0 n_c0^T / d_c0) K^-1 (Hartley and Zisserman, 2nd ed., result 13.1).
 Eigen::Matrix3d planeHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R_c1c0,
                                 const Eigen::Vector3d& t_c1c0, const Eigen::Vector3d& n_c0, double d_c0);
+
+/// The image `src` seen in another view: dst(x) = src(H_src_dst x), bilinear, coordinates
+/// clamped to the image (so pixels the source does not cover repeat its border). Used to bring
+/// each frame into a fixed reference view, where a static-camera background model runs: the
+/// model is never resampled, so no sub-pixel error accumulates (resampling the model every
+/// frame with BackgroundGmm::warp rounds each small motion to whole pixels).
+ImageU8 warpImage(const ImageU8& src, const Eigen::Matrix3d& H_src_dst);
+
+/// Labels of another view, nearest pixel: dst(x) = src(round(H_src_dst x)), 0 outside.
+LabelImage warpLabels(const LabelImage& src, const Eigen::Matrix3d& H_src_dst);
 
 }  // namespace slam::detection

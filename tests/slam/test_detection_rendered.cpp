@@ -2,8 +2,11 @@
 // still, 0.3 deg of hand-shake rotation, a person crossing the room), scored per pixel against
 // the renderer's id buffer (changedetection.net definitions: precision TP / (TP + FP), recall
 // TP / (TP + FN), F = 2 TP / (2 TP + FP + FN) over the scored frames): the GMM alone and with
-// the ICM-labelled MRF, each without and with motion compensation (the model warped by the
-// rotation homography of the true camera motion between frames, the known_camera setting).
+// the ICM-labelled MRF, each without and with motion compensation by the rotation homography of
+// the true camera motion (the known_camera setting): (a) the model resampled into each new view
+// (BackgroundGmm::warp), (b) each frame brought into the first frame's view (warpImage), the
+// model run there and the mask brought back (warpLabels).
+#include <Eigen/LU>
 #include <catch2/catch.hpp>
 #include <cstdio>
 
@@ -25,17 +28,19 @@ struct PixelScore {
   double recall() const { return tp / (tp + fn); }
 };
 
-// Variants: 0 GMM, 1 GMM + ICM, 2 GMM warped, 3 GMM warped + ICM.
-std::array<PixelScore, 4> scoreRun(const sim::Scenario& s, int run, int frames, int first_scored) {
+// Variants: 0 GMM, 1 GMM + ICM, 2 model warped, 3 model warped + ICM, 4 reference view,
+// 5 reference view + ICM.
+constexpr int kVariants = 6;
+std::array<PixelScore, kVariants> scoreRun(const sim::Scenario& s, int run, int frames, int first_scored) {
   sim::Simulation sim(s, static_cast<std::uint64_t>(run));
   render::GlRendererOptions o;
   o.texture_seed = s.seed;
   render::GlRenderer r(s.camera.intrinsics, sim.world().staticSolids(), o);
   const Eigen::Matrix3d K = s.camera.intrinsics.K();
-  BackgroundGmm plain, warped;
+  BackgroundGmm plain, warped, reference;
   MrfOptions mrf;
-  std::array<PixelScore, 4> score;
-  Eigen::Matrix3d R_wc_prev = Eigen::Matrix3d::Identity();
+  std::array<PixelScore, kVariants> score;
+  Eigen::Matrix3d R_wc_prev = Eigen::Matrix3d::Identity(), R_wc_ref = Eigen::Matrix3d::Identity();
   for (int k = 0; k < frames; ++k) {
     const sim::SimFrame& f = sim.step();
     const render::RenderedImage img = r.render(sim.world().scene(s.camera.intrinsics, f.camera.T_wc));
@@ -43,16 +48,23 @@ std::array<PixelScore, 4> scoreRun(const sim::Scenario& s, int run, int frames, 
     colour.data = img.rgb;
     if (k > 0) warped.warp(rotationHomography(K, f.camera.T_wc.R.transpose() * R_wc_prev));
     R_wc_prev = f.camera.T_wc.R;
-    BackgroundCosts c_plain, c_warped;
-    std::array<LabelImage, 4> masks;
+    if (k == 0) R_wc_ref = f.camera.T_wc.R;
+    // x_cur = H_cur_ref x_ref for a point at infinity; R_cur_ref = R_wc_cur^T R_wc_ref.
+    const Eigen::Matrix3d H_cur_ref = rotationHomography(K, f.camera.T_wc.R.transpose() * R_wc_ref);
+    BackgroundCosts c_plain, c_warped, c_ref;
+    std::array<LabelImage, kVariants> masks;
     masks[0] = plain.apply(colour, &c_plain);
     masks[2] = warped.apply(colour, &c_warped);
+    const LabelImage ref_mask = reference.apply(warpImage(colour, H_cur_ref), &c_ref);
     masks[1] = labelIcm(dataTerm(c_plain, mrf), mrf);
     masks[3] = labelIcm(dataTerm(c_warped, mrf), mrf);
+    const Eigen::Matrix3d H_ref_cur = H_cur_ref.inverse();
+    masks[4] = warpLabels(ref_mask, H_ref_cur);
+    masks[5] = warpLabels(labelIcm(dataTerm(c_ref, mrf), mrf), H_ref_cur);
     if (k < first_scored) continue;
     for (std::size_t p = 0; p < img.id.size(); ++p) {
       const bool object = render::surfaceObject(img.id[p]) >= 0;
-      for (int v = 0; v < 4; ++v) {
+      for (int v = 0; v < kVariants; ++v) {
         const bool fg = masks[v].labels[p] != 0;
         score[v].tp += fg && object;
         score[v].fp += fg && !object;
@@ -69,19 +81,19 @@ sim::Scenario handshake() {
   return *lr.scenario;
 }
 
-const char* const kNames[] = {"GMM", "GMM+ICM", "GMM warped", "GMM warped+ICM"};
+const char* const kNames[] = {"GMM", "GMM+ICM", "model warped", "model warped+ICM", "reference view", "reference view+ICM"};
 
 }  // namespace
 
-TEST_CASE("rendered handshake: motion compensation and the MRF raise the pixel F-measure", "[scenario][detection]") {
+TEST_CASE("rendered handshake: compensation in a reference view and the MRF raise the pixel F-measure", "[scenario][detection]") {
   // Run 0, frames 0-149 (5 s at 30 fps), scored from frame 60 (the model has learnt the room).
   const auto s = scoreRun(handshake(), 0, 150, 60);
-  for (int v = 0; v < 4; ++v)
+  for (int v = 0; v < kVariants; ++v)
     UNSCOPED_INFO(kNames[v] << ": F " << s[v].f() << " precision " << s[v].precision() << " recall " << s[v].recall());
   CHECK(s[0].tp + s[0].fn > 1e5);  // the walker is in view
-  // Measured: F 0.417 (GMM), 0.430 (GMM+ICM), 0.445 (warped), 0.461 (warped+ICM).
-  CHECK(s[2].f() > s[0].f() + 0.01);
-  CHECK(s[3].f() > s[2].f());
+  // Measured: F 0.417 (GMM), 0.430 (+ICM); model warped 0.445, 0.461; reference view 0.727, 0.745.
+  CHECK(s[4].f() > s[0].f() + 0.2);
+  CHECK(s[5].f() > s[4].f());
   CHECK(s[1].f() > s[0].f());
 }
 
@@ -90,11 +102,11 @@ TEST_CASE("rendered handshake over 10 runs: pixel F-measure of the four variants
   // the mean with a 95 % t interval (t(9) = 2.262) of each variant and of the paired differences.
   const sim::Scenario sc = handshake();
   const int runs = 10;
-  std::vector<std::array<PixelScore, 4>> all;
+  std::vector<std::array<PixelScore, kVariants>> all;
   for (int run = 0; run < runs; ++run) {
     all.push_back(scoreRun(sc, run, 300, 60));
     std::printf("run %d:", run);
-    for (int v = 0; v < 4; ++v) std::printf("  %s F %.4f (P %.4f R %.4f)", kNames[v], all.back()[v].f(),
+    for (int v = 0; v < kVariants; ++v) std::printf("  %s F %.4f (P %.4f R %.4f)", kNames[v], all.back()[v].f(),
                                              all.back()[v].precision(), all.back()[v].recall());
     std::printf("\n");
   }
@@ -106,15 +118,17 @@ TEST_CASE("rendered handshake over 10 runs: pixel F-measure of the four variants
     const double half = 2.262 * std::sqrt(m2 / (runs - 1) / runs);
     return std::pair{m, half};
   };
-  for (int v = 0; v < 4; ++v) {
+  for (int v = 0; v < kVariants; ++v) {
     const auto [m, h] = interval([v](const auto& a) { return a[v].f(); });
     std::printf("%-16s F %.4f +- %.4f\n", kNames[v], m, h);
   }
   const auto [dw, hw] = interval([](const auto& a) { return a[2].f() - a[0].f(); });
-  const auto [dm, hm] = interval([](const auto& a) { return a[3].f() - a[2].f(); });
+  const auto [dr, hr] = interval([](const auto& a) { return a[4].f() - a[0].f(); });
+  const auto [dm, hm] = interval([](const auto& a) { return a[5].f() - a[4].f(); });
   const auto [dm0, hm0] = interval([](const auto& a) { return a[1].f() - a[0].f(); });
-  std::printf("warped - plain (GMM)       %.4f +- %.4f\nICM - none (warped)        %.4f +- %.4f\nICM - none (plain)         %.4f +- %.4f\n",
-              dw, hw, dm, hm, dm0, hm0);
-  CHECK(dw - hw > 0.0);
+  std::printf("model warped - none        %.4f +- %.4f\nreference view - none      %.4f +- %.4f\n"
+              "ICM - none (reference)     %.4f +- %.4f\nICM - none (uncompensated) %.4f +- %.4f\n",
+              dw, hw, dr, hr, dm, hm, dm0, hm0);
+  CHECK(dr - hr > 0.0);
   CHECK(dm - hm > 0.0);
 }
