@@ -77,3 +77,24 @@ TEST_CASE("warped background model: a panning camera sees no foreground but the 
   // frames): the mixtures soak up part of the texture, the rest is "moving".
   CHECK(fg_plain > 0.15 * 20 * W * H);
 }
+
+TEST_CASE("warpImage and warpLabels: translations, a half-pixel shift, the border", "[unit][detection]") {
+  ImageU8 img(6, 4, 1);
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 6; ++c) img.data[r * 6 + c] = static_cast<std::uint8_t>(10 * c + r);
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+  H(0, 2) = 2.0;  // dst(x) = src(x + 2)
+  const ImageU8 w = warpImage(img, H);
+  CHECK(w.data[1 * 6 + 0] == img.data[1 * 6 + 2]);
+  CHECK(w.data[1 * 6 + 3] == img.data[1 * 6 + 5]);
+  CHECK(w.data[1 * 6 + 5] == img.data[1 * 6 + 5]);  // beyond the source: its border repeated
+  H(0, 2) = 0.5;                                     // between two columns: their mean (10 c + r + 5)
+  CHECK(warpImage(img, H).data[2 * 6 + 1] == 10 * 1 + 2 + 5);
+  LabelImage l(6, 4);
+  l.labels[1 * 6 + 4] = 1;
+  H(0, 2) = 2.0;
+  const LabelImage lw = warpLabels(l, H);
+  CHECK(lw.labels[1 * 6 + 2] == 1);
+  CHECK(lw.labels[1 * 6 + 4] == 0);
+  CHECK(lw.labels[1 * 6 + 5] == 0);  // its source is outside: 0
+}
