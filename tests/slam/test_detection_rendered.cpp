@@ -97,9 +97,10 @@ TEST_CASE("rendered handshake: compensation in a reference view and the MRF rais
   CHECK(s[1].f() > s[0].f());
 }
 
-TEST_CASE("rendered handshake over 10 runs: pixel F-measure of the four variants", "[slow][detection]") {
+TEST_CASE("rendered handshake over 10 runs: pixel F-measure with and without compensation and MRF", "[slow][detection]") {
   // Runs 0-9 (seed 3, the scenario's), 300 frames each, scored from frame 60. Prints per run and
-  // the mean with a 95 % t interval (t(9) = 2.262) of each variant and of the paired differences.
+  // the mean with a 95 % t interval (t(9) = 2.262) of each variant and of the paired differences
+  // (measured in docs/results.md: reference view - none +0.388 +- 0.008, ICM +0.017 +- 0.001).
   const sim::Scenario sc = handshake();
   const int runs = 10;
   std::vector<std::array<PixelScore, kVariants>> all;
