@@ -1,6 +1,6 @@
 // `slambot segment`: a short synthetic video (a bright square crossing a grey, lightly noisy
-// background, written with OpenCV's Motion-JPEG writer) runs to its files with the square found
-// and tracked, the same run gives the same files, and bad input (missing, undecodable video; a
+// background, written with OpenCV's Motion-JPEG writer) runs to its files (with --video, the
+// overlay video too) with the square found and tracked, the same run gives the same files, and bad input (missing, undecodable video; a
 // malformed ground-truth line) is refused by name with exit 2 and nothing written.
 #include <unistd.h>
 
@@ -62,9 +62,16 @@ TEST_CASE("slambot segment writes masks, boxes, tracks and scores of a synthetic
   const fs::path dir = scratch("ok");
   writeVideo(dir);
   const std::string base = (dir / "square.avi").string() + " --gt " + (dir / "gt.txt").string() + " --min-area 50";
-  const Result r = run(base + " --out " + (dir / "out").string());
+  const Result r = run(base + " --video --out " + (dir / "out").string());
   INFO(r.out);
   REQUIRE(r.code == 0);
+  {  // the overlay video: one frame per input frame, at the input's size
+    cv::VideoCapture v((dir / "out/overlay.avi").string());
+    REQUIRE(v.isOpened());
+    int n = 0;
+    for (cv::Mat m; v.read(m); ++n) CHECK(m.cols == 160);
+    CHECK(n == 60);
+  }
   for (const char* f : {"detections.txt", "tracks.txt", "scores.json", "masks/000001.png", "masks/000060.png"})
     CHECK(fs::exists(dir / "out" / f));
   const cv::Mat mask = cv::imread((dir / "out/masks/000050.png").string(), cv::IMREAD_UNCHANGED);

@@ -3,6 +3,8 @@
 // Kalman tracks, and with --gt their scores against MOTChallenge ground truth
 // (docs/detection.md). The folder appears complete or not at all.
 #include <chrono>
+#include <cmath>
+#include <memory>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -18,6 +20,7 @@
 #include "sim/simulate_output.hpp"
 #include "slam/detection/mot_metrics.hpp"
 #include "slam/detection/segmentation_pipeline.hpp"
+#include "viz/video_writer.hpp"
 
 namespace {
 
@@ -32,7 +35,38 @@ struct SegmentArgs {
   bool grey = false;
   bool force = false;
   bool no_masks = false;
+  bool overlay_video = false;
 };
+
+// A frame with the foreground tinted red, the objects' boxes in white and the confirmed tracks'
+// boxes in a colour of their id, with the id; RGB for viz::VideoWriter.
+std::vector<std::uint8_t> overlayFrame(const cv::Mat& bgr, const det::FrameResult& r) {
+  cv::Mat img;
+  if (bgr.channels() == 1)
+    cv::cvtColor(bgr, img, cv::COLOR_GRAY2BGR);
+  else
+    img = bgr.clone();
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x)
+      if (r.mask.labels[static_cast<std::size_t>(y) * img.cols + x]) {
+        cv::Vec3b& p = img.at<cv::Vec3b>(y, x);
+        p = cv::Vec3b(p[0] / 2, p[1] / 2, static_cast<std::uint8_t>(p[2] / 2 + 127));
+      }
+  auto rect = [](const det::Box& b) {
+    return cv::Rect(static_cast<int>(std::lround(b.x)), static_cast<int>(std::lround(b.y)),
+                    static_cast<int>(std::lround(b.w)), static_cast<int>(std::lround(b.h)));
+  };
+  for (const det::DetectedObject& o : r.objects) cv::rectangle(img, rect(o.box), cv::Scalar(255, 255, 255), 1);
+  for (const det::Track& t : r.tracks) {
+    const cv::Scalar colour(60 + (t.id * 97) % 196, 60 + (t.id * 57) % 196, 60 + (t.id * 151) % 196);
+    const cv::Rect b = rect(t.box());
+    cv::rectangle(img, b, colour, 2);
+    cv::putText(img, std::to_string(t.id), cv::Point(b.x, std::max(12, b.y - 3)), cv::FONT_HERSHEY_SIMPLEX, 0.5, colour, 2);
+  }
+  cv::Mat rgb;
+  cv::cvtColor(img, rgb, cv::COLOR_BGR2RGB);
+  return std::vector<std::uint8_t>(rgb.data, rgb.data + rgb.total() * 3);
+}
 
 nlohmann::json scoresJson(const det::MotScores& s) {
   return {{"frames", s.frames},
@@ -87,6 +121,7 @@ int runSegment(const SegmentArgs& a) {
   det::SegmentationPipeline pipeline(po);
   cv::Ptr<cv::BackgroundSubtractorMOG2> baseline = cv::createBackgroundSubtractorMOG2();
   std::vector<det::MotRow> det_rows, track_rows;
+  std::unique_ptr<viz::VideoWriter> overlay;
   cv::Mat frame, input, fg;
   int frames = 0, width = 0, height = 0;
   double seconds = 0.0;
@@ -133,6 +168,10 @@ int runSegment(const SegmentArgs& a) {
       track_rows.push_back(det::MotRow{frames, t.id, t.box(), 1.0});
       tracks.line(det::formatMotRow(track_rows.back()));
     }
+    if (a.overlay_video) {
+      if (!overlay) overlay = std::make_unique<viz::VideoWriter>(staged.file("overlay.avi"), width, height, fps);
+      overlay->write(overlayFrame(input, r));
+    }
     if (!a.no_masks) {
       cv::Mat png(r.mask.height, r.mask.width, CV_8U);
       for (int y = 0; y < png.rows; ++y)
@@ -145,6 +184,7 @@ int runSegment(const SegmentArgs& a) {
   }
   detections.close();
   tracks.close();
+  if (overlay) overlay->close();
 
   nlohmann::json j;
   j["video"] = a.video;
@@ -208,6 +248,9 @@ const cli::RegisterCommand kSegment(38, [](CLI::App& app) -> std::function<int()
   c->add_flag("--grey", a->grey, "Model grey levels instead of colour");
   c->add_flag("--force", a->force, "Replace an existing output folder once the new one is complete");
   c->add_flag("--no-masks", a->no_masks, "Do not write the mask PNGs");
+  c->add_flag("--video", a->overlay_video,
+              "Also write overlay.avi (Motion-JPEG): the foreground tinted red, objects' boxes white, tracks' boxes "
+              "with their ids");
   return [a, c]() { return *c ? runSegment(*a) : -1; };
 });
 
