@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 namespace slam::detection {
@@ -82,7 +83,7 @@ LabelImage BackgroundGmm::apply(const ImageU8& image, BackgroundCosts* costs) {
   const float Tb = options_.var_threshold, TB = options_.background_ratio, Tg = options_.var_threshold_gen;
   const float var_lo = std::min(options_.var_min, options_.var_max);
   const float var_hi = std::max(options_.var_min, options_.var_max);
-  const int K = options_.max_modes, C = channels_;
+  const int K = options_.max_modes;
   const float fg_cost = 0.5f * Tb;
 
   LabelImage mask(width_, height_);
@@ -95,6 +96,11 @@ LabelImage BackgroundGmm::apply(const ImageU8& image, BackgroundCosts* costs) {
 
   long shadows = 0;
   const std::size_t n_pixels = image.pixels();
+  // The pixel loop is compiled for each channel count and with or without the costs, so that
+  // the inner loops have fixed lengths (the arithmetic and its order are the same in all four).
+  auto pixels = [&](auto channels, auto want_costs) {
+  constexpr int C = decltype(channels)::value;
+  constexpr bool kCosts = decltype(want_costs)::value;
   for (std::size_t p = 0; p < n_pixels; ++p) {
     float x[3];
     for (int c = 0; c < C; ++c) x[c] = static_cast<float>(image.data[p * C + c]);
@@ -126,7 +132,7 @@ LabelImage BackgroundGmm::apply(const ImageU8& image, BackgroundCosts* costs) {
         }
         if (cumulated < TB) {
           if (d2 < Tb * var) background = true;
-          nearest = std::min(nearest, d2 / var);
+          if (kCosts) nearest = std::min(nearest, d2 / var);
         }
         if (d2 < Tg * var) {
           // The sample belongs to mode k: recursive update of weight, mean and variance
@@ -183,7 +189,7 @@ LabelImage BackgroundGmm::apply(const ImageU8& image, BackgroundCosts* costs) {
             const float e = a * M[k * C + c] - x[c];
             d2a += e * e;
           }
-          nearest = std::min(nearest, d2a / (V[k] * a * a));
+          if (kCosts) nearest = std::min(nearest, d2a / (V[k] * a * a));
           if (d2a < Tb * V[k] * a * a) {
             background = true;  // a shadow: background in the mask
             ++shadows;
@@ -196,7 +202,7 @@ LabelImage BackgroundGmm::apply(const ImageU8& image, BackgroundCosts* costs) {
     }
     mask.labels[p] = background ? 0 : 1;
 
-    if (costs) {
+    if (kCosts) {
       float cost = 0.5f * nearest;
       // d^2 < Tb var and d^2 / var < Tb can round apart at the threshold: keep the cost on the
       // side of the mask's decision, so that the MRF without smoothing returns the mask.
@@ -205,6 +211,13 @@ LabelImage BackgroundGmm::apply(const ImageU8& image, BackgroundCosts* costs) {
       costs->background[p] = cost;
     }
   }
+  };
+  using One = std::integral_constant<int, 1>;
+  using Three = std::integral_constant<int, 3>;
+  if (channels_ == 3)
+    costs ? pixels(Three{}, std::true_type{}) : pixels(Three{}, std::false_type{});
+  else
+    costs ? pixels(One{}, std::true_type{}) : pixels(One{}, std::false_type{});
   last_shadows_ = shadows;
   return mask;
 }
