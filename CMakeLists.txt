@@ -76,7 +76,7 @@ file(GLOB_RECURSE SLAM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/slam/*.cpp)
 list(FILTER SLAM_SOURCES EXCLUDE REGEX "/slam/frontend/")
 add_library(slam STATIC ${SLAM_SOURCES})
 target_include_directories(slam PUBLIC ${CMAKE_SOURCE_DIR})
-# Boost.Math and Boost.Graph (header-only parts) privately; otherwise Eigen only.
+# Boost.Math (header-only) for chi-square quantiles; otherwise Eigen only.
 target_link_libraries(slam PUBLIC Eigen3::Eigen PRIVATE Boost::headers)
 # The image front end, the one part of slam/ that uses OpenCV (privately: its header is Eigen only).
 file(GLOB SLAM_FRONTEND_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/slam/frontend/*.cpp)
