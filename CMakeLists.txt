@@ -44,7 +44,10 @@ find_package(box2d 2.4 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(Boost 1.74 REQUIRED)  # Boost.Math (header-only): chi-square quantiles
+# Boost.Math (header-only): chi-square quantiles; Boost.Graph (libboost-graph-dev): the
+# Boykov-Kolmogorov max-flow of slam/detection (header-only, but found as a component so that a
+# missing package fails here).
+find_package(Boost 1.74 REQUIRED COMPONENTS graph)
 # OSMesa (Mesa's off-screen software rasteriser) for render/gl; libOSMesa exports the GL
 # entry points itself, so no libGL is linked (the GL headers come from libgl-dev).
 find_package(PkgConfig REQUIRED)
