@@ -130,6 +130,9 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
     epos.push_back(m.error_position);
     erot.push_back(m.error_orientation);
   }
+  // The dimension of each scored error (the mean NEES below and metrics.csv's NEES columns).
+  j["nees_dof"] = r.planar ? nlohmann::json{{"pose", 3}, {"position", 2}, {"orientation", 1}, {"landmark", 2}}
+                           : nlohmann::json{{"pose", 6}, {"position", 3}, {"orientation", 3}, {"landmark", 3}};
   j["mean_nees"] = {{"pose", n ? nanToNull(sp / n) : nullptr},
                     {"position", n ? nanToNull(spos / n) : nullptr},
                     {"orientation", n ? nanToNull(srot / n) : nullptr},

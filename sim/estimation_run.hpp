@@ -51,6 +51,9 @@ struct RunResult {
   std::vector<std::string> truth_hooks;  ///< the estimator's named uses of the truth (sim/estimator_factory.hpp)
   std::vector<SensorUse> sensors;        ///< per sensor and kind, in order of first event
   bool camera_estimated = true;  ///< false for estimator type `bot` (the camera is known)
+  /// A planar robot's estimator (slam::Estimator::planarPose): pose NEES of 3 dof (position 2,
+  /// heading 1), landmark NEES of 2 (summary.json "nees_dof").
+  bool planar = false;
   bool gauge_fixed = false;      ///< a known target fixes frame and scale
   std::string gauge;             ///< the estimator's own gauge statement (EstimatorSetup::gauge), if any
   bool diverged = false;

@@ -2,10 +2,12 @@
 
 #include <stdexcept>
 
+#include "sim/planar/planar_run.hpp"
 #include "sim/scoring/classification.hpp"
 #include "slam/bot/known_camera_trackers.hpp"
 #include "slam/deadreckoning/dead_reckoning.hpp"
 #include "slam/monoslambot/monoslambot_estimator.hpp"
+#include "slam/planar/planar_estimator.hpp"
 #include "slam/vislam/vislam_ekf.hpp"
 #include "slam/util/rng.hpp"
 
@@ -61,6 +63,65 @@ slam::TrackerBank::PriorMeans truthSampledPriors(const TruthSource& truth, const
   };
 }
 
+// The planar robot's filters (docs/planar-slam.md, section 15): the odometry and sensor noise
+// of the scenario's course; the start pose is the true one with zero covariance (it defines
+// the world frame, as in the planar Monte Carlo harness).
+EstimatorSetup makePlanarEstimator(const Scenario& scenario, const EstimatorConfig& est, const TruthSource& truth,
+                                   std::uint64_t run) {
+  using Type = EstimatorConfig::Type;
+  if (!scenario.planar)
+    throw std::invalid_argument(std::string("estimator type '") + estimatorTypeName(est.type) +
+                                "' is a planar robot's filter: the scenario needs a robot: section");
+  const PlanarConfig& pc = *scenario.planar;
+  slam::PlanarEstimatorOptions o;
+  switch (est.type) {
+    case Type::RobocentricEkf: o.filter = slam::PlanarEstimatorOptions::Filter::Robocentric; break;
+    case Type::FastSlam: o.filter = slam::PlanarEstimatorOptions::Filter::FastSlam; break;
+    case Type::IdealEkf: o.linearisation = slam::Linearisation::Ideal; break;
+    case Type::FejEkf: o.linearisation = slam::Linearisation::FirstEstimates; break;
+    case Type::OcEkf: o.linearisation = slam::Linearisation::ObservabilityConstrained; break;
+    default: o.linearisation = slam::Linearisation::Standard; break;
+  }
+  if (pc.course == PlanarConfig::Course::HuangCircle) {
+    const slam::HuangCircleConfig& c = pc.huang;
+    o.vehicle = slam::PlanarEstimatorOptions::Vehicle::Unicycle;
+    o.sigma_speed = c.sigma_v_fraction * c.v;
+    o.sigma_turn_rate = c.sigma_w;
+    o.sigma_range = c.sigma_range;
+    o.sigma_bearing = c.sigma_bearing;
+  } else {
+    const slam::BaileyLoopConfig& c = pc.bailey;
+    o.vehicle = slam::PlanarEstimatorOptions::Vehicle::Bicycle;
+    o.wheelbase = c.wheelbase;
+    o.sigma_speed = c.sigma_v;
+    o.sigma_steer = c.sigma_steer;
+    o.unbiased_increment = c.unbiased_increment;
+    o.sigma_range = c.sigma_range;
+    o.sigma_bearing = c.sigma_bearing;
+  }
+  o.fastslam = est.fastslam;
+  o.observability_from = est.observability_from;
+  const auto* source = dynamic_cast<const PlanarRun*>(&truth);
+  if (!source) throw std::invalid_argument("the planar filters run on the planar robot's simulation only");
+  slam::Vec3 start;
+  source->truePoseAt(0.0, &start);
+  o.initial_pose = start;
+  EstimatorSetup setup;
+  setup.truth_hooks = {"initial_state"};
+  slam::PlanarTruthHook hook;
+  if (est.type == Type::IdealEkf) {
+    hook.pose = [source](double t, slam::Vec3* pose) { return source->truePoseAt(t, pose); };
+    hook.landmarks = &source->landmarks();
+    setup.truth_hooks.push_back("ideal_linearisation");
+  }
+  setup.estimator = std::make_unique<slam::PlanarSlamEstimator>(o, slam::Rng(scenario.seed, run, "planar/fastslam"),
+                                                                std::move(hook));
+  setup.estimates_camera = true;
+  setup.gauge = "true start pose with zero covariance: the world frame is the robot's first pose, absolute NEES "
+                "meaningful";
+  return setup;
+}
+
 }  // namespace
 
 EstimatorConfig resolveEstimatorConfig(const EstimatorConfig& config) {
@@ -83,6 +144,11 @@ EstimatorSetup makeEstimator(const Scenario& scenario, const TruthSource& truth,
   const bool image = scenario.sensor.type == SensorConfig::Type::Image;
   EstimatorSetup setup;
 
+  if (isPlanarEstimator(est.type)) return makePlanarEstimator(scenario, est, truth, run);
+  if (scenario.planar)
+    throw std::invalid_argument(std::string("estimator type '") + estimatorTypeName(est.type) +
+                                "' needs a camera; a planar robot scenario takes ekf_slam, ideal_ekf, fej_ekf, oc_ekf, "
+                                "robocentric_ekf or fastslam");
   switch (est.type) {
     case Type::Bot: {
       if (image) throw std::invalid_argument("sensor type 'image' needs an estimator with SLAM, not 'bot'");
@@ -217,6 +283,8 @@ EstimatorSetup makeEstimator(const Scenario& scenario, const TruthSource& truth,
       setup.estimator = std::move(filter);
       break;
     }
+    default:
+      throw std::logic_error("makeEstimator: a planar type past the planar branch");
   }
 
   if (image) {

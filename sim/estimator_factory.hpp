@@ -8,6 +8,10 @@
 //   tracker_priors  trackers' prior means drawn around the truth (`init: truth_sampled`)
 //   known_camera    the true camera pose as a KnownPose event before each frame (`bot`,
 //                   `ego_motion: known_camera`)
+//   ideal_linearisation  the planar `ideal_ekf` takes its Jacobians at the true robot pose
+//                   and landmarks (the consistency reference; docs/planar-slam.md)
+// A planar robot's filters start at its true first pose with zero covariance (`initial_state`:
+// that pose defines the world frame).
 // To add an estimator: its folder in slam/, one case below, its scenario keys
 // (docs/architecture.md).
 

@@ -163,7 +163,22 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
   using batch_files::readJsonFile;
   using batch_files::runComplete;
   const fs::path runs_dir = fs::path(batch_dir) / "runs";
-  AneesAccumulator pose(6, kConfidence), position(3, kConfidence), orientation(3, kConfidence);
+  // The dimensions of the scored errors, from the first complete run's summary.json (a planar
+  // robot: pose 3, position 2, heading 1, landmark 2); without "nees_dof", a camera's.
+  int dof_pose = 6, dof_position = 3, dof_orientation = 3, dof_landmark = 3;
+  for (const int run : spec.plannedRuns()) {
+    const fs::path dir = runs_dir / runFolderName(run);
+    if (!runComplete(dir)) continue;
+    const nlohmann::json summary = readJsonFile(dir / "summary.json");
+    if (summary.contains("nees_dof") && summary["nees_dof"].is_object()) {
+      const nlohmann::json& d = summary["nees_dof"];
+      dof_pose = d.value("pose", 6), dof_position = d.value("position", 3);
+      dof_orientation = d.value("orientation", 3), dof_landmark = d.value("landmark", 3);
+    }
+    break;
+  }
+  AneesAccumulator pose(dof_pose, kConfidence), position(dof_position, kConfidence),
+      orientation(dof_orientation, kConfidence);
   std::map<int, FrameSums> sums;
   std::vector<int> missing;
   int completed = 0;
@@ -308,7 +323,7 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
     char t[40];
     std::snprintf(t, sizeof t, "%.9f", s.t);
     const BandedMean nis = bandedMean(s.nis_sum, s.nis_dof, 1, nis_cache);
-    const BandedMean lm = bandedMean(s.landmark_sum, s.landmark_values, 3, lm_cache);
+    const BandedMean lm = bandedMean(s.landmark_sum, s.landmark_values, dof_landmark, lm_cache);
     const BandedMean tr = bandedMean(s.tracker_sum, s.tracker_values, 6, tr_cache);
     if (s.tracker_values > 0) {
       ++tracker_frames;
@@ -365,7 +380,7 @@ nlohmann::json aggregateBatch(const std::string& batch_dir, const BatchSpec& spe
   j["anees"] = {{"pose", statisticJson(pose)},
                 {"position", statisticJson(position)},
                 {"orientation", statisticJson(orientation)},
-                {"landmark", {{"dof", 3},
+                {"landmark", {{"dof", dof_landmark},
                               {"pooled", landmark_values ? nanToNull(landmark_sum / landmark_values) : nullptr},
                               {"values", landmark_values}}},
                 {"tracker", {{"dof", 6},

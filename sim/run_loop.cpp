@@ -6,6 +6,7 @@
 
 #include "sim/estimation_run.hpp"
 #include "sim/estimator_factory.hpp"
+#include "sim/planar/planar_run.hpp"
 #include "sim/run_source.hpp"
 #include "sim/simulated_run.hpp"
 
@@ -24,6 +25,10 @@ void countEvent(const slam::SensorEvent& e, bool used, std::vector<SensorUse>* u
 }  // namespace
 
 RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
+  if (scenario.planar) {
+    PlanarRun source(scenario, options.run);
+    return runFromSource(scenario, source, options);
+  }
   SimulatedRun source(scenario, options.run);
   return runFromSource(scenario, source, options);
 }
@@ -40,6 +45,7 @@ RunResult runFromSource(const Scenario& scenario, RunSource& source, const RunOp
   r.estimator = est.name();
   r.truth_hooks = setup.truth_hooks;
   r.camera_estimated = setup.estimates_camera;
+  r.planar = est.planarPose().has_value();
   r.gauge_fixed = setup.estimates_camera && (source.ids().targets > 0 || !setup.gauge.empty());
   r.gauge = setup.gauge;
   r.classified = est.classifies();
@@ -97,7 +103,10 @@ RunResult runFromSource(const Scenario& scenario, RunSource& source, const RunOp
         r.diverged_frame = index;
         r.divergence = health.reason;
       } else {
-        if (!input) throw std::logic_error("run loop: a frame without camera measurements");
+        // A planar robot's frame is its range-bearing scan: no camera frame to score against.
+        static const slam::Frame kNoCameraFrame;
+        if (!input && est.classifies()) throw std::logic_error("run loop: a frame without camera measurements");
+        if (!input) input = &kNoCameraFrame;
         if (const auto c = scorer.scoreFrame(est, *input, index, &m, &trace)) r.estimate.push_back(*c);
       }
     }

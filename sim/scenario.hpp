@@ -16,6 +16,9 @@
 #include "slam/geometry/pinhole.hpp"
 #include "slam/monoslam/monoslam.hpp"
 #include "slam/monoslambot/monoslambot.hpp"
+#include "slam/planar/bailey_loop.hpp"
+#include "slam/planar/fastslam.hpp"
+#include "slam/planar/huang_circle.hpp"
 #include "slam/vislam/vislam_ekf.hpp"
 
 namespace sim {
@@ -258,7 +261,12 @@ struct EstimatorConfig {
   /// known target fused during `dead_reckoning_target_frames`, then prediction only (the
   /// baseline of every SLAM figure); `vislam`: the visual-inertial EKF on SE(3) on the stereo
   /// pair and a velocity-output IMU (docs/vislam.md), in the mode of `vislam.mode`.
-  enum class Type { MonoSlam, Bot, MonoSlamBot, Oracle, DeadReckoning, Vislam };
+  /// The planar robot's filters (a scenario with `robot:`; docs/planar-slam.md): `ekf_slam`
+  /// (standard EKF-SLAM), `ideal_ekf` (Jacobians at the truth, the consistency reference),
+  /// `fej_ekf` (first-estimates Jacobians), `oc_ekf` (observability-constrained),
+  /// `robocentric_ekf`, `fastslam` (FastSLAM 2.0, `fastslam` options).
+  enum class Type { MonoSlam, Bot, MonoSlamBot, Oracle, DeadReckoning, Vislam, EkfSlam, IdealEkf, FejEkf, OcEkf,
+                    RobocentricEkf, FastSlam };
   Type type = Type::MonoSlam;
   slam::MonoSlamOptions monoslam;
   TrackerConfig trackers;
@@ -280,6 +288,12 @@ struct EstimatorConfig {
   /// densities, W = diag(velocity_noise_density^2 I, gyro_noise_density^2 I).
   slam::VislamOptions vislam;
   bool vislam_W_given = false;
+  /// `fastslam`: particles and resampling threshold (YAML estimator.fastslam); its initial pose
+  /// and sensor noise come from the scenario's robot.
+  slam::FastSlamOptions fastslam;
+  /// Planar filters: the observability window's start [s] (YAML estimator.observability_from_s;
+  /// negative: off). `slambot observe` sets it.
+  double observability_from = -1.0;
   /// Prior of the initial camera state, centred on a draw around the true state (stream
   /// "filter_init"), so that the filter starts consistent.
   double init_sigma_position = 1e-3;          ///< [m] (YAML: sigma_position_mm)
@@ -291,12 +305,33 @@ struct EstimatorConfig {
 /// The YAML name of an estimator type: "monoslam", "monoslambot", "oracle", "bot".
 const char* estimatorTypeName(EstimatorConfig::Type t);
 
+/// True for the estimator types of the planar robot.
+bool isPlanarEstimator(EstimatorConfig::Type t);
+
 /// The most frames a scenario may have (duration x frame_rate + 1): 92.6 hours at 30 Hz.
 constexpr double kMaxFrames = 1e7;
 /// The highest IMU rate [Hz] and the most samples per IMU (duration x rate_hz + 1): 92.6 hours
 /// at 300 Hz, about 10 GB of imu.csv and imu_truth.csv.
 constexpr double kMaxImuRateHz = 1e4;
 constexpr double kMaxImuSamples = 1e8;
+
+/// A planar robot on a course (YAML `robot:`; docs/planar-slam.md, section 15): its truth, its
+/// odometry and its range-bearing returns come from one of the course generators of slam/planar
+/// (Huang's circles, Bailey's loop), one frame per range-bearing scan; the landmarks have ids
+/// 0 .. n-1. The robot's pose is scored as x, y and heading (3 dof), the landmarks as x, y (2 dof).
+struct PlanarConfig {
+  enum class Course { HuangCircle, BaileyLoop };
+  Course course = Course::HuangCircle;
+  /// huang_circle: the unicycle's commanded velocities, landmarks, odometry and sensor noise
+  /// (`steps` is set from the scenario's duration: floor(duration / dt)).
+  slam::HuangCircleConfig huang;
+  /// bailey_loop: the car-like vehicle on the waypoint loop, its controls' and sensor's noise.
+  slam::BaileyLoopConfig bailey;
+  /// Odometry sensor id of the event stream (BodyVelocity or SpeedSteer) and the range-bearing
+  /// scanner's.
+  int odometry_id = 1;
+  int range_bearing_id = 0;
+};
 
 struct Scenario {
   std::string name;          ///< from the file name unless given
@@ -306,13 +341,20 @@ struct Scenario {
   SensorConfig sensor;           ///< the camera (`sensor:`, or the camera of `sensors:`)
   std::vector<ImuConfig> imus;   ///< the IMUs of `sensors:` (none by default)
   EstimatorConfig estimator;
+  std::optional<PlanarConfig> planar;  ///< a planar robot scenario (`robot:`); camera and world unused
   double duration = 10.0;    ///< [s]
   std::uint64_t seed = 1;
   std::string source_path;   ///< file it was loaded from
   std::string canonical;     ///< canonical YAML text of the scenario (hashed into outputs)
 
-  /// Number of camera frames: floor(duration * frame_rate) + 1 (frame 0 at t = 0).
+  /// Number of camera frames: floor(duration * frame_rate) + 1 (frame 0 at t = 0). A planar
+  /// robot's: its scans within the duration (planarFrameCount).
   int frameCount() const;
 };
+
+/// The scans of a planar scenario within `duration`: Huang's circles floor(duration / dt) + 1;
+/// Bailey's loop the scans of the loop (every observe_every control steps, the first at t = 0)
+/// up to the duration.
+int planarFrameCount(const PlanarConfig& planar, double duration, std::uint64_t seed);
 
 }  // namespace sim

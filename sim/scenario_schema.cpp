@@ -530,11 +530,97 @@ void checkSensors(Diagnostics& d, const Scenario& s, SensorRefs& refs, const YAM
   }
 }
 
+/// A list of [x, y] points [m] under `key` (absent: `out` unchanged).
+void readPoints2(MapReader& r, const std::string& key, const std::string& what, std::vector<Eigen::Vector2d>& out) {
+  const YAML::Node list = r.list(key, what);
+  if (!list.IsDefined() || !withinLimit(r, list, key, kMaxListItems)) return;
+  out.clear();
+  forEach(list, r.at(key), [&](const YAML::Node& item, const std::string& path, std::size_t) {
+    double xy[2];
+    if (readNumbers(r.diag(), item, path, xy, 2)) out.emplace_back(xy[0], xy[1]);
+  });
+}
+
+/// The planar robot (`robot:`; docs/planar-slam.md, section 15): its course generator and the
+/// generator's settings, each key with its unit.
+void readRobot(MapReader& r, PlanarConfig& p) {
+  static const std::vector<std::string> kAllKeys = {
+      "speed", "turn_rate_deg", "dt", "landmarks", "landmark_clearance", "landmark_spread", "min_range", "max_range",
+      "sigma_speed_fraction", "sigma_turn_rate_deg", "sigma_range", "sigma_bearing_deg", "max_steer_deg",
+      "max_steer_rate_deg", "wheelbase", "observe_every", "at_waypoint", "loops", "sigma_speed", "sigma_steer_deg",
+      "unbiased_increment", "waypoints", "odometry_id", "range_bearing_id"};
+  using C = PlanarConfig::Course;
+  std::string course;
+  if (!r.choice<C>("course", p.course, {{"huang_circle", C::HuangCircle}, {"bailey_loop", C::BaileyLoop}},
+                   Need::Required, &course)) {
+    r.allow(kAllKeys);
+    r.finish();
+    return;
+  }
+  r.variant(kAllKeys, "course '" + course + "'");
+  r.integer("odometry_id", p.odometry_id, 0, Need::Optional, kMaxSmallCount);
+  r.integer("range_bearing_id", p.range_bearing_id, 0, Need::Optional, kMaxSmallCount);
+  if (p.odometry_id == p.range_bearing_id && r.has("odometry_id"))
+    r.diag().error(r.get("odometry_id").Mark(), r.at("odometry_id"), "must differ from range_bearing_id");
+  if (p.course == C::HuangCircle) {
+    slam::HuangCircleConfig& c = p.huang;
+    r.number("speed", c.v, above(0));
+    r.number("turn_rate_deg", c.w, any(), Need::Optional, kDeg);
+    if (!(c.w != 0.0)) r.diag().error(r.get("turn_rate_deg").Mark(), r.at("turn_rate_deg"), "expected a non-zero turn rate (the robot drives circles)");
+    r.number("dt", c.dt, above(0));
+    r.integer("landmarks", c.landmarks, 1, Need::Optional, kMaxLandmarks);
+    r.number("landmark_clearance", c.landmark_clearance, atLeast(0));
+    r.number("landmark_spread", c.landmark_spread, atLeast(0));
+    if (c.w != 0.0 && !(c.landmark_spread >= c.landmark_clearance && c.landmark_spread < std::abs(c.v / c.w)))
+      r.diag().error(r.has("landmark_spread") ? r.get("landmark_spread").Mark() : r.mark(), r.at("landmark_spread"),
+                     "expected in [landmark_clearance, circle radius speed / turn rate) = [" + fmt(c.landmark_clearance) +
+                         ", " + fmt(std::abs(c.v / c.w)) + ") m");
+    r.number("min_range", c.min_range, above(0));
+    r.number("max_range", c.max_range, above(0));
+    if (!(c.max_range > c.min_range))
+      r.diag().error(r.has("max_range") ? r.get("max_range").Mark() : r.mark(), r.at("max_range"),
+                     "expected above min_range (" + fmt(c.min_range) + " m)");
+    r.number("sigma_speed_fraction", c.sigma_v_fraction, above(0));
+    r.number("sigma_turn_rate_deg", c.sigma_w, above(0), Need::Optional, kDeg);
+    r.number("sigma_range", c.sigma_range, above(0));
+    r.number("sigma_bearing_deg", c.sigma_bearing, above(0), Need::Optional, kDeg);
+  } else {
+    slam::BaileyLoopConfig& c = p.bailey;
+    r.number("speed", c.speed, above(0));
+    r.number("max_steer_deg", c.max_steer, exclusive(0, 90), Need::Optional, kDeg);
+    r.number("max_steer_rate_deg", c.max_steer_rate, above(0), Need::Optional, kDeg);
+    r.number("wheelbase", c.wheelbase, above(0));
+    r.number("dt", c.dt, above(0));
+    r.integer("observe_every", c.observe_every, 1, Need::Optional, kMaxSmallCount);
+    r.number("at_waypoint", c.at_waypoint, above(0));
+    r.integer("loops", c.loops, 1, Need::Optional, kMaxSmallCount);
+    r.number("sigma_speed", c.sigma_v, above(0));
+    r.number("sigma_steer_deg", c.sigma_steer, above(0), Need::Optional, kDeg);
+    r.number("max_range", c.max_range, above(0));
+    r.number("sigma_range", c.sigma_range, above(0));
+    r.number("sigma_bearing_deg", c.sigma_bearing, above(0), Need::Optional, kDeg);
+    r.boolean("unbiased_increment", c.unbiased_increment);
+    readPoints2(r, "waypoints", "waypoints [x, y]", c.waypoints);
+    if (r.has("waypoints") && c.waypoints.size() < 2)
+      r.diag().error(r.get("waypoints").Mark(), r.at("waypoints"), "expected at least 2 waypoints [x, y]");
+    readPoints2(r, "landmarks", "landmarks [x, y]", c.landmarks);
+  }
+  r.finish();
+}
+
 void readEstimator(MapReader& r, EstimatorConfig& e) {
   using T = EstimatorConfig::Type;
   r.choice<T>("type", e.type,
               {{"monoslam", T::MonoSlam}, {"monoslambot", T::MonoSlamBot}, {"oracle", T::Oracle}, {"bot", T::Bot},
-               {"dead_reckoning", T::DeadReckoning}, {"vislam", T::Vislam}});
+               {"dead_reckoning", T::DeadReckoning}, {"vislam", T::Vislam}, {"ekf_slam", T::EkfSlam},
+               {"ideal_ekf", T::IdealEkf}, {"fej_ekf", T::FejEkf}, {"oc_ekf", T::OcEkf},
+               {"robocentric_ekf", T::RobocentricEkf}, {"fastslam", T::FastSlam}});
+  if (auto f = r.section("fastslam")) {
+    f->integer("particles", e.fastslam.particles, 1, Need::Optional, 1000000);
+    f->number("resample_threshold", e.fastslam.resample_threshold, Range{0, 1, true, false});
+    f->finish();
+  }
+  r.number("observability_from_s", e.observability_from, atLeast(0));
   if (auto v = r.section("vislam")) {
     slam::VislamOptions& o = e.vislam;
     using M = slam::VislamMode;
@@ -760,6 +846,45 @@ Scenario readScenario(Diagnostics& d, const YAML::Node& root, const std::string&
     if (readInteger(d, n, r->at("seed"), v, 0, std::numeric_limits<long long>::max())) s.seed = static_cast<std::uint64_t>(v);
   }
   CrossRefs refs;
+  // A planar robot scenario (`robot:`) has no camera and no Box2D world (yet).
+  if (auto rb = r->section("robot")) {
+    s.planar.emplace();
+    readRobot(*rb, *s.planar);
+    for (const char* k : {"camera", "world", "sensor", "sensors"})
+      if (r->has(k))
+        d.error(r->keyMark(k), k,
+                "not used by a planar robot scenario (robot:): its course generator gives the truth, the odometry "
+                "and the range-bearing returns");
+    if (!r->section("estimator") || !r->section("estimator")->has("type"))
+      d.error(r->keyMark("robot"), "estimator.type",
+              "a planar robot scenario needs estimator.type: one of ekf_slam, ideal_ekf, fej_ekf, oc_ekf, "
+              "robocentric_ekf, fastslam");
+    else if (auto es = r->section("estimator")) readEstimator(*es, s.estimator);
+    if (d.empty() && !isPlanarEstimator(s.estimator.type))
+      d.error(r->section("estimator")->get("type").Mark(), "estimator.type",
+              "'" + std::string(estimatorTypeName(s.estimator.type)) +
+                  "' needs a camera; a planar robot scenario takes ekf_slam, ideal_ekf, fej_ekf, oc_ekf, robocentric_ekf "
+                  "or fastslam");
+    const double dt = s.planar->course == PlanarConfig::Course::HuangCircle
+                          ? s.planar->huang.dt
+                          : s.planar->bailey.dt * s.planar->bailey.observe_every;
+    if (d.empty() && s.duration < dt)
+      d.error(r->get("duration").Mark(), "duration", "expected at least one scan interval (" + fmt(dt) + " s)");
+    if (d.empty() && !(s.duration / dt <= kMaxFrames))
+      d.error(r->get("duration").Mark(), "duration", "gives more than " + fmt(kMaxFrames) + " scans");
+    if (d.empty() && s.planar->course == PlanarConfig::Course::BaileyLoop) {
+      try {
+        slam::BaileyLoopRun(s.planar->bailey, s.seed, 0);
+      } catch (const std::exception& e) {
+        d.error(r->keyMark("robot"), "robot", std::string("the loop cannot be driven: ") + e.what());
+      }
+    }
+    for (const char* k : {"name", "description", "duration", "seed", "robot", "estimator", "camera", "world", "sensor",
+                          "sensors"})
+      r->allow({k});
+    r->finish();
+    return s;
+  }
   if (auto c = r->section("camera", Need::Required)) readCamera(*c, s.camera, refs);
   // Frame indices are ints and every frame a line of several files: the run must fit.
   const double frames = std::floor(s.duration * s.camera.frame_rate) + 1.0;
@@ -780,6 +905,10 @@ Scenario readScenario(Diagnostics& d, const YAML::Node& root, const std::string&
   readSensors(*r, s, sensor_refs);
   checkSensors(d, s, sensor_refs, r->keyMark("sensors"));
   if (auto es = r->section("estimator")) readEstimator(*es, s.estimator);
+  if (isPlanarEstimator(s.estimator.type))
+    d.error(r->section("estimator")->get("type").Mark(), "estimator.type",
+            "'" + std::string(estimatorTypeName(s.estimator.type)) +
+                "' is a planar robot's filter: the scenario needs a robot: section (scenarios/huang_circles.yaml)");
   if (s.sensor.type == SensorConfig::Type::Image && s.estimator.type == EstimatorConfig::Type::Bot)
     d.error(r->get("sensor").Mark(), "sensor.type",
             "'image' needs an estimator with SLAM ('monoslam', 'monoslambot' or 'oracle'); 'bot' runs on the known "

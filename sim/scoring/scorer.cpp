@@ -1,9 +1,11 @@
 #include "sim/scoring/scorer.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "sim/scoring/consistency.hpp"
 #include "slam/geometry/so3.hpp"
+#include "slam/planar/planar_motion.hpp"
 
 namespace sim {
 
@@ -87,11 +89,54 @@ void Scorer::scoreTrackers(const slam::Estimator& estimator, const slam::Estimat
   if (const slam::EgoMotion* ego = estimator.lastEgoMotion()) trace->ego = *ego;
 }
 
+void Scorer::scorePlanar(const slam::Estimator& estimator, const slam::PlanarPoseEstimate& p,
+                         const slam::EstimatorFrameReport& rep, FrameMetrics* m) const {
+  // The plane's NEES convention: e = [p_true - p_est ; wrap(phi_true - phi_est)], 3 dof;
+  // position 2 dof, heading 1 dof (docs/planar-slam.md, section 15).
+  const slam::SE3& T = truth_.camera().T_wc;
+  const double phi_true = std::atan2(T.R(1, 0), T.R(0, 0));
+  Eigen::Vector3d e(T.t.x() - p.x(0), T.t.y() - p.x(1), slam::wrapAngle(phi_true - p.x(2)));
+  bool ok = false;
+  // A numerically singular covariance is not scored: after the first odometry step from a
+  // start known exactly, P has rank 2 (the velocity noise spans two of the three directions)
+  // and its Cholesky factor may still succeed on rounding, with a NEES of 1e8 or more.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(p.P, Eigen::EigenvaluesOnly);
+  const bool regular = eig.info() == Eigen::Success && eig.eigenvalues()(0) > kPlanarRankTolerance * eig.eigenvalues()(2);
+  m->nees_pose = regular ? nees(e, p.P, &ok) : NAN;
+  m->nees_position = regular ? nees(Eigen::VectorXd(e.head<2>()), Eigen::MatrixXd(p.P.topLeftCorner<2, 2>()), &ok) : NAN;
+  m->nees_orientation =
+      regular ? nees(Eigen::VectorXd(e.tail<1>()), Eigen::MatrixXd(p.P.bottomRightCorner<1, 1>()), &ok) : NAN;
+  m->error_position = e.head<2>().norm();
+  m->error_orientation = std::abs(e(2));
+  m->sd_position = std::sqrt(std::max(p.P.topLeftCorner<2, 2>().trace(), 0.0));
+  m->sd_orientation = std::sqrt(std::max(p.P(2, 2), 0.0));
+  m->nis = rep.nis_dof > 0 ? rep.nis : NAN;
+  m->nis_dof = rep.nis_dof;
+  m->measured = rep.measured;
+  m->matched = rep.matched;
+  m->landmarks = rep.landmarks;
+  m->added = rep.added;
+  double se = 0.0;
+  for (const slam::PlanarLandmarkEstimate& l : estimator.planarLandmarks()) {
+    slam::Vec6 y;
+    int object = -1;
+    if (!truth_.feature(l.id, &y, &object)) continue;
+    const Eigen::Vector2d el = y.head<2>() - l.p;
+    const double v = nees(el, l.P, &ok);
+    if (!ok) continue;
+    m->landmark_nees_sum += v;
+    ++m->landmarks_scored;
+    se += el.squaredNorm();
+  }
+  if (m->landmarks_scored > 0) m->landmark_error_rms = std::sqrt(se / m->landmarks_scored);
+}
+
 std::optional<slam::CameraEstimate> Scorer::scoreFrame(const slam::Estimator& estimator, const slam::Frame& input,
                                                        int frame, FrameMetrics* m, TrackerTrace* trace) {
   const slam::EstimatorFrameReport rep = estimator.frameReport();
   const std::optional<slam::CameraEstimate> camera = estimator.camera();
-  if (camera) scoreCamera(estimator, *camera, rep, m);
+  if (const auto planar = estimator.planarPose()) scorePlanar(estimator, *planar, rep, m);
+  else if (camera) scoreCamera(estimator, *camera, rep, m);
   if (estimator.tracksMovingFeatures()) scoreTrackers(estimator, rep, m, trace);
   m->candidates = rep.candidates;
   m->decided_static = rep.decided_static;

@@ -1,7 +1,8 @@
 #pragma once
 // sim::Scorer: an estimator's estimates against the truth, frame by frame, whatever the
 // estimator: the camera's pose NEES (6, 3 and 3 dof), errors and NIS where it estimates the
-// camera; the NEES of its converged static map features (3 dof); its moving-feature trackers
+// camera (a planar robot's pose: 3, 2 and 1 dof, its landmarks 2 dof); the NEES of its
+// converged static map features (3 dof); its moving-feature trackers
 // in the world frame (6 dof); the truth of each classification over the frames it was
 // classified in; and the trace of one watched tracker for the observability tools. Truth
 // comes only from a TruthSource. docs/consistency.md.
@@ -48,6 +49,10 @@ struct TrackerRecord {
   double nees = NAN;       ///< (truth - y)^T P^-1 (truth - y), 6 dof; NaN when not scored
 };
 
+/// A planar pose covariance whose smallest eigenvalue is at or below this fraction of its
+/// largest is numerically singular and not scored (NEES NaN).
+constexpr double kPlanarRankTolerance = 1e-10;
+
 class Scorer {
  public:
   /// watch_feature: feature id whose tracker is traced (-1: none).
@@ -71,6 +76,8 @@ class Scorer {
 
  private:
   void scoreCamera(const slam::Estimator& estimator, const slam::CameraEstimate& c,
+                   const slam::EstimatorFrameReport& rep, FrameMetrics* m) const;
+  void scorePlanar(const slam::Estimator& estimator, const slam::PlanarPoseEstimate& p,
                    const slam::EstimatorFrameReport& rep, FrameMetrics* m) const;
   void scoreTrackers(const slam::Estimator& estimator, const slam::EstimatorFrameReport& rep, FrameMetrics* m,
                      TrackerTrace* trace) const;

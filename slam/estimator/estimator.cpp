@@ -13,6 +13,7 @@ const char* sensorKindName(SensorKind k) {
     case SensorKind::RangeBearing: return "range_bearing";
     case SensorKind::KnownPose: return "known_pose";
     case SensorKind::BodyVelocity: return "body_velocity";
+    case SensorKind::SpeedSteer: return "speed_steer";
   }
   return "?";
 }
@@ -25,6 +26,8 @@ bool Estimator::discarded(int /*id*/) const { return false; }
 FeatureRole Estimator::role(int /*id*/) const { return FeatureRole::Unknown; }
 std::optional<CameraEstimate> Estimator::camera() const { return std::nullopt; }
 std::vector<LandmarkEstimate> Estimator::landmarks() const { return {}; }
+std::optional<PlanarPoseEstimate> Estimator::planarPose() const { return std::nullopt; }
+std::vector<PlanarLandmarkEstimate> Estimator::planarLandmarks() const { return {}; }
 bool Estimator::tracksMovingFeatures() const { return false; }
 std::vector<TrackerEstimate> Estimator::trackers() const { return {}; }
 const EgoMotion* Estimator::lastEgoMotion() const { return nullptr; }

@@ -58,6 +58,20 @@ struct EstimatorHealth {
   InnovationHealthReport innovation;  ///< the windowed innovation tests; enabled false where the estimator has none
 };
 
+/// A planar robot's pose [x, y, heading] in the world frame with its covariance, in the NEES
+/// convention of the plane: error [p_true - p_est ; wrap(phi_true - phi_est)] (docs/planar-slam.md).
+struct PlanarPoseEstimate {
+  double t = 0.0;
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();  ///< [m, m, rad]
+  Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+};
+
+/// A planar point landmark [x, y] in the world frame with its covariance.
+struct PlanarLandmarkEstimate {
+  int id = -1;  ///< the id of its range-bearing returns
+  Eigen::Vector2d p = Eigen::Vector2d::Zero();  ///< [m]
+  Eigen::Matrix2d P = Eigen::Matrix2d::Zero();  ///< [m^2]
+};
 
 class Estimator {
  public:
@@ -85,6 +99,11 @@ class Estimator {
   virtual std::optional<CameraEstimate> camera() const;
   /// Map features as Euclidean points where they can be (LandmarkEstimate::euclidean).
   virtual std::vector<LandmarkEstimate> landmarks() const;
+  /// A planar robot's pose (3 dof); empty for an estimator of a camera in 3D. The scorer
+  /// scores this in place of camera() when it is given.
+  virtual std::optional<PlanarPoseEstimate> planarPose() const;
+  /// A planar robot's map of point landmarks.
+  virtual std::vector<PlanarLandmarkEstimate> planarLandmarks() const;
   /// True if the estimator tracks moving features (trackers() may then be non-empty).
   virtual bool tracksMovingFeatures() const;
   /// Moving-feature trackers in the world frame, with the uncertainty of the camera they ride

@@ -55,6 +55,16 @@ struct BodyVelocity {
   Eigen::Vector3d w_b = Eigen::Vector3d::Zero();  ///< angular velocity in the body frame [rad/s]
 };
 
+/// The odometry of a car-like (bicycle) vehicle: its measured forward speed and steering angle,
+/// held until the next sample (zero-order hold), as Bailey et al.'s vehicle reports them. The
+/// wheelbase that turns them into motion is the estimator's (docs/planar-slam.md, section 15).
+/// A unicycle's odometry is a BodyVelocity with v_b = (v, 0, 0) and w_b = (0, 0, w).
+struct SpeedSteer {
+  double t = 0.0;
+  double speed = 0.0;  ///< forward speed of the rear axle's centre [m/s]
+  double steer = 0.0;  ///< steering angle of the front wheel, counter-clockwise positive [rad]
+};
+
 /// One return of a planar range-bearing sensor.
 struct RangeBearing {
   int id = -1;                ///< landmark id (known association) or -1
@@ -80,19 +90,19 @@ struct KnownPose {
 };
 
 /// The kind of an event, in the order of SensorEvent::data's alternatives.
-enum class SensorKind { Camera, Image, Stereo, Imu, RangeBearing, KnownPose, BodyVelocity };
+enum class SensorKind { Camera, Image, Stereo, Imu, RangeBearing, KnownPose, BodyVelocity, SpeedSteer };
 
 /// One event of the stream.
 struct SensorEvent {
   double t = 0.0;  ///< [s]; the stream is ordered by t (ties keep the producer's order)
   int sensor = 0;  ///< sensor id
-  std::variant<Frame, ImageFrame, StereoFrame, ImuSample, RangeBearingScan, KnownPose, BodyVelocity> data;
+  std::variant<Frame, ImageFrame, StereoFrame, ImuSample, RangeBearingScan, KnownPose, BodyVelocity, SpeedSteer> data;
 
   SensorKind kind() const { return static_cast<SensorKind>(data.index()); }
 };
 
 /// Name of a sensor kind: "camera", "image", "stereo", "imu", "range_bearing", "known_pose",
-/// "body_velocity".
+/// "body_velocity", "speed_steer".
 const char* sensorKindName(SensorKind k);
 
 }  // namespace slam

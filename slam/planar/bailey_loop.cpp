@@ -98,6 +98,7 @@ PlanarOdometry BaileyLoopRun::advance() {
   ++step_;
   const double v_m = control_rng_.normal(u(0), config_.sigma_v);
   const double g_m = control_rng_.normal(u(1), config_.sigma_steer);
+  last_control_ = Vec2(v_m, g_m);
   PlanarOdometry o;
   Mat32 J_d_u;
   o.d = bicycleIncrement(v_m, g_m, config_.dt, config_.wheelbase, &J_d_u);

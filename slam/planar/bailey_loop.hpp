@@ -69,6 +69,8 @@ class BaileyLoopRun {
   /// Moves the truth one control step; returns the increment of the noisy controls and its
   /// covariance J_d_u diag(sigma_v^2, sigma_steer^2) J_d_u^T. Requires step() < steps().
   PlanarOdometry advance();
+  /// The noisy (speed, steer) of the last advance() [m/s, rad] (the controls its increment came from).
+  const Vec2& lastControl() const { return last_control_; }
   /// True when the sensor reports at the current step (every observe_every control steps).
   bool observationDue() const { return step_ % config_.observe_every == 0; }
   /// Noisy observations of the landmarks within max_range in front of the vehicle
@@ -81,6 +83,7 @@ class BaileyLoopRun {
   std::vector<Vec2> commands_;  // (speed, steer) per control step
   Vec3 x_true_ = Vec3::Zero();
   int step_ = 0;
+  Vec2 last_control_ = Vec2::Zero();
   Rng control_rng_;
   Rng measurement_rng_;
 };

@@ -51,6 +51,7 @@ PlanarOdometry HuangCircleRun::advance() {
   const double sigma_v = config_.sigma_v_fraction * config_.v;
   const double v_m = odometry_rng_.normal(config_.v, sigma_v);
   const double w_m = odometry_rng_.normal(config_.w, config_.sigma_w);
+  last_control_ = Vec2(v_m, w_m);
   PlanarOdometry o;
   Mat32 J_d_vw;
   o.d = unicycleIncrement(v_m, w_m, config_.dt, &J_d_vw);

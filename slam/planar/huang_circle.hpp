@@ -56,6 +56,8 @@ class HuangCircleRun {
   int step() const { return step_; }
   /// Moves the truth one step along the commanded arc; returns the measured odometry.
   PlanarOdometry advance();
+  /// The measured (v, w) of the last advance() [m/s, rad/s] (the controls its increment came from).
+  const Vec2& lastControl() const { return last_control_; }
   /// Noisy range-bearing observations of the landmarks within [min_range, max_range] of the
   /// true pose now, in landmark order.
   std::vector<RangeBearingObservation> observe();
@@ -67,6 +69,7 @@ class HuangCircleRun {
   std::vector<Vec2> landmarks_;
   Vec3 x_true_ = Vec3::Zero();
   int step_ = 0;
+  Vec2 last_control_ = Vec2::Zero();
   Rng odometry_rng_;
   Rng measurement_rng_;
 };

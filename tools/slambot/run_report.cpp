@@ -40,9 +40,10 @@ void printClassification(const nlohmann::json& cls, int runs) {
 
 void printRunReport(const sim::Scenario& s, const sim::RunResult& r, const nlohmann::json& j) {
   const long long run = static_cast<long long>(r.run);
-  std::printf("scenario      %s (hash %s, seed %llu, run %lld), %s features\n", s.name.c_str(),
+  std::printf("scenario      %s (hash %s, seed %llu, run %lld), %s\n", s.name.c_str(),
               j["scenario_hash"].get<std::string>().c_str(), static_cast<unsigned long long>(s.seed), run,
-              j["landmark"].get<std::string>().c_str());
+              r.planar ? "planar robot, point landmarks"
+                       : (j["landmark"].get<std::string>() + " features").c_str());
   std::printf("frames        %zu estimated of %zu%s\n", r.estimate.size(), r.frames.size(),
               r.diverged ? (" (diverged: " + r.divergence + ")").c_str() : "");
   // The estimator's own verdict, without the truth (docs/consistency.md sec. 5).
@@ -60,9 +61,11 @@ void printRunReport(const sim::Scenario& s, const sim::RunResult& r, const nlohm
       std::printf("sensor        %s %d: %ld of %ld events not used by %s\n", slam::sensorKindName(u.kind), u.id, u.events - u.used,
                   u.events, r.estimator.c_str());
   const auto& n = j["mean_nees"];
-  std::printf("mean NEES     pose %s (6 dof), position %s (3), orientation %s (3), landmarks %s (3, %lld values)\n",
-              num(n["pose"]).c_str(), num(n["position"]).c_str(), num(n["orientation"]).c_str(),
-              num(n["landmark"]).c_str(), n["landmark_values"].get<long long>());
+  const auto& dof = j["nees_dof"];
+  std::printf("mean NEES     pose %s (%d dof), position %s (%d), orientation %s (%d), landmarks %s (%d, %lld values)\n",
+              num(n["pose"]).c_str(), dof["pose"].get<int>(), num(n["position"]).c_str(), dof["position"].get<int>(),
+              num(n["orientation"]).c_str(), dof["orientation"].get<int>(), num(n["landmark"]).c_str(),
+              dof["landmark"].get<int>(), n["landmark_values"].get<long long>());
   std::printf("NIS per dof   %s\n", num(j["nis"]["per_dof"]).c_str());
   const auto& e = j["error"];
   if (!e["position_m"].is_null())

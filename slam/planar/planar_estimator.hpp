@@ -1,0 +1,94 @@
+#pragma once
+// The planar SLAM filters behind the one estimator interface (slam::Estimator): the EKF-SLAM
+// of planar_ekf_slam.hpp with its four linearisations (`ekf_slam`, `ideal_ekf`, `fej_ekf`,
+// `oc_ekf`), the robocentric EKF (`robocentric_ekf`) and FastSLAM 2.0 (`fastslam`), fed by the
+// event stream: odometry (a unicycle's BodyVelocity or a car's SpeedSteer, each held until the
+// next sample) and RangeBearingScan returns with known association. docs/planar-slam.md, section 15.
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "slam/estimator/estimator.hpp"
+#include "slam/planar/fastslam.hpp"
+#include "slam/planar/planar_ekf_slam.hpp"
+#include "slam/planar/planar_observability.hpp"
+
+namespace slam {
+
+struct PlanarEstimatorOptions {
+  enum class Filter { Ekf, Robocentric, FastSlam };
+  Filter filter = Filter::Ekf;
+  /// Filter::Ekf: where the Jacobians are taken (Ideal needs the truth hook).
+  Linearisation linearisation = Linearisation::Standard;
+  /// The vehicle the odometry describes: a unicycle (BodyVelocity: forward speed v_b.x, turn
+  /// rate w_b.z; unicycleIncrement) or a car-like bicycle (SpeedSteer; bicycleIncrement).
+  enum class Vehicle { Unicycle, Bicycle };
+  Vehicle vehicle = Vehicle::Unicycle;
+  double wheelbase = 4.0;         ///< bicycle: [m]; Bailey's 4 m
+  /// Standard deviations of one odometry sample (not densities): forward speed [m/s] and turn
+  /// rate [rad/s] (unicycle) or steer [rad] (bicycle). Q_d = J_d_u diag(sigma^2) J_d_u^T.
+  double sigma_speed = 0.004;
+  double sigma_turn_rate = 0.00523598775598299;
+  double sigma_steer = 0.0523598775598299;
+  /// Bicycle: scale the increment by exp(sigma_steer^2 / 2) (and Q_d by its square), an unbiased
+  /// increment of the noisy steer (docs/planar-slam.md, section 13.3). Off by default.
+  bool unbiased_increment = false;
+  double sigma_range = 0.1;       ///< the filter's range noise [m]
+  double sigma_bearing = 0.1;     ///< the filter's bearing noise [rad]
+  Vec3 initial_pose = Vec3::Zero();        ///< [m, m, rad]
+  Mat3 initial_covariance = Mat3::Zero();  ///< [m^2, m^2, rad^2]; zero: the start defines the frame
+  FastSlamOptions fastslam;       ///< Filter::FastSlam: particles and resampling threshold
+  /// Observability (Filter::Ekf): from the scan at this time on [s], the Jacobians the filter
+  /// used are stacked over the landmarks in the state then (PlanarObservabilityWindow);
+  /// negative: off.
+  double observability_from = -1.0;
+};
+
+/// The truth an Ideal filter linearises at: the true pose at time t (false: none there), and
+/// the true landmarks indexed by id. A named truth hook (`ideal_linearisation`) of the factory.
+struct PlanarTruthHook {
+  std::function<bool(double t, Vec3* pose)> pose;
+  const std::vector<Vec2>* landmarks = nullptr;
+};
+
+class PlanarSlamEstimator : public Estimator {
+ public:
+  /// Throws std::invalid_argument on bad options or an Ideal filter without a truth hook.
+  /// rng: FastSLAM's draws (unused by the EKFs).
+  PlanarSlamEstimator(const PlanarEstimatorOptions& options, Rng rng, PlanarTruthHook truth = {});
+  ~PlanarSlamEstimator() override;
+
+  std::string name() const override { return name_; }
+  void advance(double t) override;
+  bool process(const SensorEvent& event) override;
+  std::optional<CameraEstimate> camera() const override;
+  std::vector<LandmarkEstimate> landmarks() const override;
+  std::optional<PlanarPoseEstimate> planarPose() const override;
+  std::vector<PlanarLandmarkEstimate> planarLandmarks() const override;
+  EstimatorFrameReport frameReport() const override { return report_; }
+  EstimatorHealth health() const override;
+
+  /// The observability window's report (empty before observability_from or without it).
+  std::optional<PlanarObservabilityReport> observability() const;
+
+ private:
+  struct Filter;  // the filter behind, one of the three
+  void propagateTo(double t);
+  PlanarTruth truthAt(double t, bool* ok) const;
+
+  PlanarEstimatorOptions options_;
+  std::string name_;
+  PlanarTruthHook truth_;
+  std::unique_ptr<Filter> filter_;
+  double t_ = 0.0;
+  Vec2 u_ = Vec2::Zero();  // the held odometry sample (speed, turn rate or steer)
+  bool have_u_ = false;
+  EstimatorFrameReport report_;
+  std::string divergence_;
+  std::unique_ptr<PlanarObservabilityWindow> window_;
+};
+
+}  // namespace slam
