@@ -164,8 +164,10 @@ bool PlanarSlamEstimator::process(const SensorEvent& event) {
     report_.nis = u.nis_dof > 0 ? u.nis : 0.0;
     report_.nis_dof = u.nis_dof;
     if (!u.ok) divergence_ = "innovation covariance not positive definite";
-    if (!window_ && options_.observability_from >= 0.0 && scan->t >= options_.observability_from)
+    if ((!window_ || window_restart_) && options_.observability_from >= 0.0 && scan->t >= options_.observability_from) {
       window_ = std::make_unique<PlanarObservabilityWindow>(ekf->landmarkIds());
+      window_restart_ = false;
+    }
     if (window_) window_->addMeasurements(ekf->lastMeasurementJacobians());
   } else if (auto* rc = std::get_if<RobocentricEkfSlam>(&filter_->f)) {
     const UpdateReport u = rc->observe(z, nullptr);
@@ -239,9 +241,6 @@ EstimatorHealth PlanarSlamEstimator::health() const {
   return h;
 }
 
-std::optional<PlanarObservabilityReport> PlanarSlamEstimator::observability() const {
-  if (!window_) return std::nullopt;
-  return window_->report();
-}
+void PlanarSlamEstimator::restartObservability() { window_restart_ = true; }
 
 }  // namespace slam

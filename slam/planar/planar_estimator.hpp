@@ -71,8 +71,11 @@ class PlanarSlamEstimator : public Estimator {
   EstimatorFrameReport frameReport() const override { return report_; }
   EstimatorHealth health() const override;
 
-  /// The observability window's report (empty before observability_from or without it).
-  std::optional<PlanarObservabilityReport> observability() const;
+  /// The current observability window (null before observability_from or without it).
+  const PlanarObservabilityWindow* observability() const { return window_.get(); }
+  /// Close the current window: a new one starts at the next scan, over the landmarks in the
+  /// state then (Filter::Ekf; the others record no Jacobians).
+  void restartObservability();
 
  private:
   struct Filter;  // the filter behind, one of the three
@@ -89,6 +92,7 @@ class PlanarSlamEstimator : public Estimator {
   EstimatorFrameReport report_;
   std::string divergence_;
   std::unique_ptr<PlanarObservabilityWindow> window_;
+  bool window_restart_ = false;
 };
 
 }  // namespace slam

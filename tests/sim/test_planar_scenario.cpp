@@ -12,6 +12,7 @@
 
 #include "sim/estimation_run.hpp"
 #include "sim/montecarlo.hpp"
+#include "sim/planar/planar_observe.hpp"
 #include "sim/scenario_loader.hpp"
 #include "slam/planar/planar_monte_carlo.hpp"
 #include "tests/support/files.hpp"
@@ -163,6 +164,28 @@ TEST_CASE("a planar batch scores the pose in 3 dof and the landmarks in 2, the s
     fs::remove_all(a);
     fs::remove_all(b);
   }
+}
+
+TEST_CASE("slambot observe on huang_circles: the standard EKF's linearisation has 2 unobservable directions, "
+          "ideal/FEJ/OC 3", "[planar][scenario][observability]") {
+  // Seed 1, run 0, two windows of 260 scans from t = 300 s (each about one loop, every landmark
+  // in the state). Measured (standard): 3rd smallest singular value 9.3e-5 and 1.2e-4 of the
+  // largest; the exact null directions of the others <= 1e-15.
+  sim::PlanarObserveOptions o;
+  o.from = 300;
+  o.window = 260;
+  for (const char* type : {"ekf_slam", "ideal_ekf", "fej_ekf", "oc_ekf"}) {
+    INFO(type);
+    const sim::Scenario s = loadFile(kHuang, {"duration=830", std::string("estimator.type=") + type});
+    const sim::PlanarObserveResult r = sim::observePlanar(s, o);
+    REQUIRE(r.windows.size() == 2u);
+    for (const sim::PlanarObserveWindow& w : r.windows) {
+      CHECK(w.columns == 43);
+      CHECK(w.unobservable == (std::string(type) == "ekf_slam" ? 2 : 3));
+    }
+  }
+  const sim::Scenario fs_ = loadFile(kHuang, {"estimator.type=fastslam"});
+  CHECK_THROWS_AS(sim::observePlanar(fs_, o), std::invalid_argument);
 }
 
 TEST_CASE("planar scenario mistakes are refused with the place named", "[planar][scenario][unit]") {

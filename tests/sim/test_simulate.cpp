@@ -12,6 +12,7 @@
 #include "sim/output_dir.hpp"
 #include "sim/scenario_loader.hpp"
 #include "sim/simulate_output.hpp"
+#include "sim/planar/planar_run.hpp"
 #include "sim/simulation.hpp"
 
 namespace fs = std::filesystem;
@@ -151,6 +152,16 @@ TEST_CASE("every shipped scenario loads, says what it is for, and simulates", "[
     const std::string text = slurp(e.path());
     CHECK(text.rfind("# ", 0) == 0);  // opens with a comment on what it is for
     const sim::Scenario s = load(e.path().filename().string(), {"duration=1"});
+    if (s.planar) {
+      // A planar robot's scenario: range-bearing scans, no camera (tests/sim/test_planar_scenario.cpp).
+      sim::PlanarRun planar(s, 0);
+      long returns = 0;
+      while (!planar.done())
+        for (const slam::SensorEvent& ev : planar.next())
+          if (const auto* scan = std::get_if<slam::RangeBearingScan>(&ev.data)) returns += static_cast<long>(scan->returns.size());
+      CHECK(returns >= planar.frameCount());  // at least a return a scan on average
+      continue;
+    }
     sim::Simulation run(s, 0);
     long measured = 0;
     while (!run.done()) measured += static_cast<long>(run.step().measurements.features.size());

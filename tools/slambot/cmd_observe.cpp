@@ -9,6 +9,7 @@
 #include "cli_common.hpp"
 #include "sim/observe.hpp"
 #include "sim/output_dir.hpp"
+#include "sim/planar/planar_observe.hpp"
 #include "sim/simulate_output.hpp"
 #include "sim/sweep_axis.hpp"
 
@@ -20,6 +21,9 @@ struct ObserveArgs {
   int runs = 0, jobs = 0, feature = -1;
   long long seed = -1;  ///< replaces the scenario's seed when >= 0
   double rank_tolerance = sim::kSimulatedTruthRankTolerance;
+  bool rank_tolerance_given = false;
+  double from = 0.0;  ///< planar: first window's start [s]
+  int window = 0;     ///< planar: frames per window (0: one window)
   bool force = false, no_plot = false;
 };
 
@@ -80,10 +84,42 @@ int observeOne(const ObserveArgs& a, const std::vector<std::string>& overrides, 
   return cli::kExitOk;
 }
 
+// A planar robot scenario: the linearised EKF-SLAM's observability in windows of run 0
+// (sim/planar/planar_observe.hpp).
+int observePlanarScenario(const ObserveArgs& a, sim::Scenario s, const std::string& out) {
+  if (a.seed >= 0) s.seed = static_cast<std::uint64_t>(a.seed);
+  if (a.runs > 0 || a.feature >= 0 || !a.sweep.empty()) {
+    std::cerr << "slambot observe: --runs, --feature and --sweep are for bearing-only tracking; a planar robot "
+                 "scenario takes --from, --window and --rank-tolerance\n";
+    return cli::kExitBadInput;
+  }
+  sim::PlanarObserveOptions o;
+  o.from = a.from;
+  o.window = a.window;
+  o.tolerance = a.rank_tolerance_given ? a.rank_tolerance : 1e-9;
+  sim::checkOutputTarget(out, a.force);
+  sim::PlanarObserveResult r;
+  try {
+    r = sim::observePlanar(s, o);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "slambot observe: " << e.what() << "\n";
+    return cli::kExitBadInput;
+  }
+  sim::writePlanarObserveDirectory(s, r, out, a.force);
+  const nlohmann::json j = sim::planarObserveSummary(s, r);
+  std::printf("estimator     %s, %zu windows, relative tolerance %g\n", r.estimator.c_str(), r.windows.size(), r.tolerance);
+  if (!j["unobservable"]["min"].is_null())
+    std::printf("unobservable  %d to %d directions (the true system: 3)\n", j["unobservable"]["min"].get<int>(),
+                j["unobservable"]["max"].get<int>());
+  std::printf("written       %s/ (observe.csv, observe_summary.json)\n", out.c_str());
+  return cli::kExitOk;
+}
+
 int runObserve(const ObserveArgs& a) {
   sim::Scenario s;
   if (!cli::loadOrReport(a.file, a.overrides, &s)) return cli::kExitBadInput;
   const std::string out = a.out.empty() ? "out/observe_" + s.name : a.out;
+  if (s.planar) return observePlanarScenario(a, s, out);
   if (a.sweep.empty()) {
     nlohmann::json j;
     if (const int rc = observeOne(a, a.overrides, out, &j); rc != cli::kExitOk) return rc;
@@ -175,7 +211,12 @@ const cli::RegisterCommand kObserve(45, [](CLI::App& app) -> std::function<int()
       ->check(cli::kCount);
   c->add_option("--rank-tolerance", a->rank_tolerance,
                  "Count singular values above this fraction of the largest (default 1e-5, for Box2D-moved targets)")
-      ->check(cli::kPositiveReal);
+      ->check(cli::kPositiveReal)
+      ->each([a](const std::string&) { a->rank_tolerance_given = true; });
+  c->add_option("--from", a->from, "Planar robot: time of the first window's first scan [s] (default 0)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--window", a->window, "Planar robot: scans per window (default 0: one window to the end)")
+      ->check(cli::kCount);
   c->add_option("--seed", a->seed, "Seed replacing the scenario's seed")->check(cli::kSeedRange);
   c->add_option("--sweep", a->sweep, "key.path=v1,v2,...: one study per value, and sweep.csv across them");
   c->add_option("--set", a->overrides, "Override a scenario value, key.path=value (repeatable)");

@@ -35,6 +35,11 @@ struct SimulateArgs {
 int runSimulate(const SimulateArgs& a) {
   sim::Scenario s;
   if (!cli::loadOrReport(a.file, a.overrides, &s)) return cli::kExitBadInput;
+  if (s.planar) {
+    std::cerr << "slambot simulate: " << a.file
+              << ": a planar robot scenario (robot:) has no camera or world to simulate; use run, mc or observe\n";
+    return cli::kExitBadInput;
+  }
   if (a.seed >= 0) s.seed = static_cast<std::uint64_t>(a.seed);
   sim::checkOutputTarget(a.out, a.force);
   cli::checkResources("this simulation", sim::estimateSimulate(s), a.allow_large);
