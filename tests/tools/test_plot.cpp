@@ -273,6 +273,7 @@ TEST_CASE("plot --compare draws the error envelopes of several batches in one PN
   INFO(r.out);
   REQUIRE(r.code == 0);
   checkPng(root / "fig" / "error_envelope.png");
+  checkPng(root / "fig" / "anees_compare.png");  // the batches' pose ANEES in one figure
   // Several folders without --compare, or --compare without --out: exit 2, nothing drawn.
   r = slambot("plot " + dirs);
   CHECK(r.code == 2);

@@ -391,6 +391,12 @@ def plot_vislam_top_view(run, plt):
     return fig
 
 
+def _is_planar(summary):
+    """A planar robot's run (summary.json nees_dof: a 3-dof pose)."""
+    d = summary.get("nees_dof") if isinstance(summary, dict) else None
+    return isinstance(d, dict) and d.get("pose") == 3
+
+
 def _title(run, what):
     s = run["summary"]
     name = s.get("scenario", os.path.basename(os.path.normpath(run["folder"])))
@@ -399,7 +405,9 @@ def _title(run, what):
         extra.append("seed %s" % s["seed"])
     if "run" in s:
         extra.append("run %s" % s["run"])
-    if s.get("landmark"):
+    if _is_planar(s):
+        extra.append("planar robot")
+    elif s.get("landmark"):
         extra.append("%s features" % s["landmark"])
     return "%s — %s%s" % (what, name, (" (" + ", ".join(extra) + ")") if extra else "")
 
@@ -642,8 +650,20 @@ def plot_top_view(run, plt):
     import numpy as np
     truth, est, L = run["truth"], run["est"], run["landmarks"]
     fig, ax = plt.subplots(figsize=(9, 8))
-    ax.plot(truth[:, 1], truth[:, 2], color="black", lw=1.5, label="true camera path")
-    ax.plot(est[:, 1], est[:, 2], color="tab:blue", lw=1.2, ls="--", label="estimated camera path")
+    planar = _is_planar(run["summary"])
+    who = "robot" if planar else "camera"
+    ax.plot(truth[:, 1], truth[:, 2], color="black", lw=1.5, label="true %s path" % who)
+    ax.plot(est[:, 1], est[:, 2], color="tab:blue", lw=1.2, ls="--", label="estimated %s path" % who)
+    if planar:
+        # The robot's 3-sigma position ellipses at 16 poses along its estimated path
+        # (est_cam_cov.txt: the x-y block of the pose covariance).
+        cov = run["cov"]
+        for i in np.unique(np.linspace(1, est.shape[0] - 1, 16).astype(int)):
+            P = upper_triangle_to_matrix(cov[i, 1:])
+            ex, ey = _ellipse_xy(est[i, 1], est[i, 2], P[0, 0], P[0, 1], P[1, 1])
+            if np.all(np.isfinite(ex)):
+                ax.plot(ex, ey, color="tab:blue", lw=0.8, alpha=0.8)
+        ax.plot([], [], color="tab:blue", lw=0.8, label="robot 3-sigma position ellipse (16 poses)")
     ax.plot(truth[0, 1], truth[0, 2], "o", color="black", ms=5, label="start")
     moving = L["object"] >= 0
     known = L["known"] > 0 if "known" in L else np.zeros_like(moving)
@@ -842,6 +862,11 @@ def load_mc(folder):
     if not stats:
         raise BadInput("%s: every ANEES column is empty (nan); nothing to plot" % anees_path)
     summary = read_json(summary_path)
+    # The dimension of each statistic as the batch scored it (a planar robot's pose has 3 dof).
+    a = summary.get("anees") if isinstance(summary, dict) else None
+    if isinstance(a, dict):
+        stats = [(st, int(a[st]["dof"]) if isinstance(a.get(st), dict) and isinstance(a[st].get("dof"), int) else dof,
+                  col, band) for st, dof, col, band in stats]
     return {"folder": folder, "anees": data, "stats": stats, "summary": summary,
             "per_run": _per_run_means(folder, summary)}
 
@@ -1350,14 +1375,52 @@ def plot_error_envelope(batches, plt):
     return fig
 
 
+def plot_anees_compare(mcs, labels, plt):
+    """The pose ANEES of several Monte Carlo batches (e.g. one per estimator) in one figure,
+    each with the 95% band of its run count (log scale)."""
+    import numpy as np
+    fig, ax = plt.subplots(figsize=(10, 5.5))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    dofs = set()
+    for i, (mc, label) in enumerate(zip(mcs, labels)):
+        stat, dof, col, (lo_col, hi_col) = mc["stats"][0]
+        dofs.add(dof)
+        d = mc["anees"]
+        t, v, lo, hi = d["t"], d[col], d[lo_col], d[hi_col]
+        ok = np.isfinite(v) & (v > 0)
+        inside = np.count_nonzero((v >= lo) & (v <= hi))
+        scored = np.count_nonzero(np.isfinite(v))
+        c = colors[i % len(colors)]
+        ax.plot(t[ok], v[ok], color=c, lw=1.1,
+                label="%s: %d of %d frames in band (%.3f), pooled %s" %
+                      (label, inside, scored, inside / scored if scored else float("nan"),
+                       "%.3g" % _pooled(mc, stat) if _pooled(mc, stat) is not None else "n/a"))
+        if i == 0 or not np.allclose(lo, mcs[0]["anees"][mcs[0]["stats"][0][3][0]], equal_nan=True):
+            ax.fill_between(t, lo, hi, color="tab:green", alpha=0.15, step="mid",
+                            label="95%% band (%d runs)" % int(np.nanmax(d["runs"])) if i == 0 else None)
+    for dof in sorted(dofs):
+        ax.axhline(dof, color="tab:green", lw=1, ls="--", label="expected value %d" % dof)
+    ax.set_yscale("log")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("pose ANEES (%s dof)" % "/".join(str(d) for d in sorted(dofs)))
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="best", fontsize=8, framealpha=0.85)
+    ax.set_title(_mc_title(mcs[0], "Pose ANEES of %d batches" % len(mcs)), fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
 def compare_main(out_dir, folders):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     try:
         batches = [load_error_envelope(f) for f in folders]
+        mcs = [load_mc(f) for f in folders]
         os.makedirs(out_dir, exist_ok=True)
-        written = write_all([("error_envelope", plot_error_envelope(batches, plt))], out_dir, plt)
+        figures = [("error_envelope", plot_error_envelope(batches, plt)),
+                   ("anees_compare", plot_anees_compare(mcs, [b["label"] for b in batches], plt))]
+        written = write_all(figures, out_dir, plt)
     except BadInput as e:
         sys.stderr.write("slambot plot: %s\n" % e)
         return EXIT_BAD_INPUT
