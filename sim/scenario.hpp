@@ -331,6 +331,14 @@ struct PlanarConfig {
   /// scanner's.
   int odometry_id = 1;
   int range_bearing_id = 0;
+  /// Where the truth comes from: the generator's motion model (`generator`), or a Box2D body
+  /// (sim/planar/robot_body.hpp) driven by the commanded controls among `walls` and `obstacles`
+  /// (`box2d`): with nothing in the way the same path, bit for bit; a collision stops it.
+  bool box2d = false;
+  double radius = 0.3;          ///< box2d: the robot's disc radius [m]
+  int substeps = 8;             ///< box2d: Box2D steps per control step
+  std::vector<WallConfig> walls;
+  std::vector<ObstacleConfig> obstacles;
 };
 
 struct Scenario {

@@ -548,7 +548,8 @@ void readRobot(MapReader& r, PlanarConfig& p) {
       "speed", "turn_rate_deg", "dt", "landmarks", "landmark_clearance", "landmark_spread", "min_range", "max_range",
       "sigma_speed_fraction", "sigma_turn_rate_deg", "sigma_range", "sigma_bearing_deg", "max_steer_deg",
       "max_steer_rate_deg", "wheelbase", "observe_every", "at_waypoint", "loops", "sigma_speed", "sigma_steer_deg",
-      "unbiased_increment", "waypoints", "odometry_id", "range_bearing_id"};
+      "unbiased_increment", "waypoints", "odometry_id", "range_bearing_id", "truth", "radius", "substeps", "walls",
+      "obstacles"};
   using C = PlanarConfig::Course;
   std::string course;
   if (!r.choice<C>("course", p.course, {{"huang_circle", C::HuangCircle}, {"bailey_loop", C::BaileyLoop}},
@@ -562,6 +563,20 @@ void readRobot(MapReader& r, PlanarConfig& p) {
   r.integer("range_bearing_id", p.range_bearing_id, 0, Need::Optional, kMaxSmallCount);
   if (p.odometry_id == p.range_bearing_id && r.has("odometry_id"))
     r.diag().error(r.get("odometry_id").Mark(), r.at("odometry_id"), "must differ from range_bearing_id");
+  std::string truth = "generator";
+  if (r.text("truth", truth)) {
+    if (truth != "generator" && truth != "box2d")
+      r.diag().error(r.get("truth").Mark(), r.at("truth"), "expected one of generator, box2d; got '" + truth + "'");
+    p.box2d = truth == "box2d";
+  }
+  for (const char* k : {"radius", "substeps", "walls", "obstacles"})
+    if (!p.box2d && r.has(k))
+      r.diag().error(r.keyMark(k), r.at(k), "is used with truth: box2d only (the robot as a Box2D body)");
+  r.number("radius", p.radius, above(0));
+  r.integer("substeps", p.substeps, 1, Need::Optional, kMaxSmallCount);
+  std::map<std::string, int> names;
+  readList(r, "walls", "walls", p.walls, [&](MapReader& w, WallConfig& c) { readWall(w, c, names); });
+  readList(r, "obstacles", "obstacles", p.obstacles, [&](MapReader& o, ObstacleConfig& c) { readObstacle(o, c, names); });
   if (p.course == C::HuangCircle) {
     slam::HuangCircleConfig& c = p.huang;
     r.number("speed", c.v, above(0));

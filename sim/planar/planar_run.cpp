@@ -3,6 +3,9 @@
 #include <cassert>
 #include <cmath>
 
+#include <memory>
+
+#include "sim/planar/robot_body.hpp"
 #include "slam/planar/bailey_loop.hpp"
 #include "slam/planar/huang_circle.hpp"
 
@@ -20,6 +23,15 @@ slam::RangeBearingScan scanOf(const std::vector<slam::RangeBearingObservation>& 
   return s;
 }
 
+// The Box2D body of `truth: box2d`, or null.
+std::unique_ptr<PlanarRobotBody> makeBody(const PlanarConfig& pc, const slam::Vec3& start) {
+  if (!pc.box2d) return nullptr;
+  PlanarRobotBodyOptions o;
+  o.radius = pc.radius;
+  o.substeps = pc.substeps;
+  return std::make_unique<PlanarRobotBody>(start, pc.walls, pc.obstacles, o);
+}
+
 }  // namespace
 
 PlanarRun::PlanarRun(const Scenario& scenario, std::uint64_t run) {
@@ -34,16 +46,22 @@ PlanarRun::PlanarRun(const Scenario& scenario, std::uint64_t run) {
     control_dt_ = c.dt;
     slam::HuangCircleRun sim(c, scenario.seed, run);
     landmarks_ = sim.landmarks();
+    std::unique_ptr<PlanarRobotBody> body = makeBody(pc, sim.truePose());
     poses_.push_back(sim.truePose());
     std::vector<std::vector<slam::RangeBearingObservation>> obs;
     obs.push_back(sim.observe());
     std::vector<slam::Vec2> controls;
     for (int k = 1; k < frames; ++k) {
       sim.advance();
+      if (body) {
+        body->driveUnicycle(c.v, c.w, c.dt);  // the commanded velocities (the truth's)
+        sim.setTruePose(body->pose());
+      }
       controls.push_back(sim.lastControl());
       poses_.push_back(sim.truePose());
       obs.push_back(sim.observe());
     }
+    if (body) collision_steps_ = body->collisionSteps();
     for (int k = 0; k < frames; ++k) {
       FrameData& f = frames_[static_cast<std::size_t>(k)];
       f.t = k * c.dt;
@@ -65,17 +83,25 @@ PlanarRun::PlanarRun(const Scenario& scenario, std::uint64_t run) {
     control_dt_ = c.dt;
     slam::BaileyLoopRun sim(c, scenario.seed, run);
     landmarks_ = sim.landmarks();
+    std::unique_ptr<PlanarRobotBody> body = makeBody(pc, sim.truePose());
     const int S = std::min(sim.steps(), (frames - 1) * c.observe_every);
     poses_.push_back(sim.truePose());
     std::vector<slam::Vec2> controls;
     std::vector<std::vector<slam::RangeBearingObservation>> obs;
     obs.push_back(sim.observe());
     for (int s = 1; s <= S; ++s) {
+      const slam::Vec2 u = sim.command(s - 1);
       sim.advance();
+      if (body) {
+        // The waypoint steering's commands are those of the collision-free path (open loop).
+        body->driveBicycle(u(0), u(1), c.wheelbase, c.dt);
+        sim.setTruePose(body->pose());
+      }
       controls.push_back(sim.lastControl());
       poses_.push_back(sim.truePose());
       if (sim.observationDue()) obs.push_back(sim.observe());
     }
+    if (body) collision_steps_ = body->collisionSteps();
     for (int k = 0; k < frames; ++k) {
       FrameData& f = frames_[static_cast<std::size_t>(k)];
       f.step = k * c.observe_every;

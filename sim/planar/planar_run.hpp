@@ -3,7 +3,8 @@
 // range-bearing scan; the odometry samples since the previous scan (a unicycle's BodyVelocity,
 // a car's SpeedSteer, each held until the next) come before the scan. The truth, the odometry
 // and the returns come from the course generator of slam/planar (Huang's circles, Bailey's
-// loop) with its own random streams, so that a run's events are those the planar Monte Carlo
+// loop) with its own random streams (with `truth: box2d` the truth is a Box2D body driven by
+// the commanded controls, sim/planar/robot_body.hpp), so that a run's events are those the planar Monte Carlo
 // harness (slam/planar/planar_monte_carlo.hpp) feeds its filters. docs/planar-slam.md, section 15.
 
 #include <vector>
@@ -36,6 +37,8 @@ class PlanarRun : public RunSource {
   /// The true pose [x, y, phi] at time t of a control step (nearest step); false outside the run.
   bool truePoseAt(double t, slam::Vec3* pose) const;
   const std::vector<slam::Vec2>& landmarks() const { return landmarks_; }
+  /// truth: box2d: the control steps in which the robot touched a wall or an obstacle.
+  int collisionSteps() const { return collision_steps_; }
 
  private:
   struct FrameData {
@@ -51,6 +54,7 @@ class PlanarRun : public RunSource {
   CameraState camera_;
   slam::Frame no_frame_;
   int next_ = 0;
+  int collision_steps_ = 0;
 };
 
 }  // namespace sim

@@ -71,6 +71,9 @@ class BaileyLoopRun {
   PlanarOdometry advance();
   /// The noisy (speed, steer) of the last advance() [m/s, rad] (the controls its increment came from).
   const Vec2& lastControl() const { return last_control_; }
+  /// Replace the true pose now (a truth from elsewhere, e.g. a Box2D body that collided): the
+  /// next advance() moves on from it and observe() measures from it.
+  void setTruePose(const Vec3& x) { x_true_ = x; }
   /// True when the sensor reports at the current step (every observe_every control steps).
   bool observationDue() const { return step_ % config_.observe_every == 0; }
   /// Noisy observations of the landmarks within max_range in front of the vehicle

@@ -58,6 +58,9 @@ class HuangCircleRun {
   PlanarOdometry advance();
   /// The measured (v, w) of the last advance() [m/s, rad/s] (the controls its increment came from).
   const Vec2& lastControl() const { return last_control_; }
+  /// Replace the true pose now (a truth from elsewhere, e.g. a Box2D body that collided): the
+  /// next advance() moves on from it and observe() measures from it.
+  void setTruePose(const Vec3& x) { x_true_ = x; }
   /// Noisy range-bearing observations of the landmarks within [min_range, max_range] of the
   /// true pose now, in landmark order.
   std::vector<RangeBearingObservation> observe();

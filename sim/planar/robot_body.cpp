@@ -1,0 +1,127 @@
+#include "sim/planar/robot_body.hpp"
+
+#include <box2d/box2d.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "slam/planar/bicycle_motion.hpp"
+
+namespace sim {
+
+struct PlanarRobotBody::Physics {
+  b2World world{b2Vec2(0.0f, 0.0f)};  // top view: no gravity in the ground plane
+  b2Body* body = nullptr;
+  // The pose in double precision: Box2D's single-precision position and angle gather a bias
+  // of rounding when the same small increment is added to a large coordinate step after step
+  // (measured: 0.085 m and 0.011 rad off Huang's truth after ten loops). Free motion is
+  // integrated here; in a substep with a contact the position is Box2D's.
+  Eigen::Vector2d p = Eigen::Vector2d::Zero();
+  double phi = 0.0;
+};
+
+namespace {
+
+void addStatic(b2World& world, const Eigen::Vector2d& p, double yaw, const Footprint& fp) {
+  b2BodyDef bd;
+  bd.type = b2_staticBody;
+  bd.position.Set(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  bd.angle = static_cast<float>(yaw);
+  b2Body* b = world.CreateBody(&bd);
+  b2FixtureDef fd;
+  b2PolygonShape box;
+  b2CircleShape circle;
+  if (fp.shape == Footprint::Shape::Box) {
+    box.SetAsBox(static_cast<float>(0.5 * fp.size.x()), static_cast<float>(0.5 * fp.size.y()));
+    fd.shape = &box;
+  } else {
+    circle.m_radius = static_cast<float>(fp.radius);
+    fd.shape = &circle;
+  }
+  fd.friction = 0.0f;
+  b->CreateFixture(&fd);
+}
+
+}  // namespace
+
+PlanarRobotBody::PlanarRobotBody(const slam::Vec3& start, const std::vector<WallConfig>& walls,
+                                 const std::vector<ObstacleConfig>& obstacles, const PlanarRobotBodyOptions& options)
+    : physics_(new Physics), options_(options) {
+  if (!(options.radius > 0.0)) throw std::invalid_argument("PlanarRobotBodyOptions.radius: expected > 0 m");
+  if (options.substeps < 1) throw std::invalid_argument("PlanarRobotBodyOptions.substeps: expected >= 1");
+  if (!(options.density > 0.0)) throw std::invalid_argument("PlanarRobotBodyOptions.density: expected > 0");
+  for (const WallConfig& w : walls) {
+    const Eigen::Vector2d d = w.to - w.from;
+    Footprint fp;
+    fp.shape = Footprint::Shape::Box;
+    fp.size = Eigen::Vector2d(d.norm(), w.thickness);
+    addStatic(physics_->world, 0.5 * (w.from + w.to), std::atan2(d.y(), d.x()), fp);
+  }
+  for (const ObstacleConfig& o : obstacles) addStatic(physics_->world, o.position, o.yaw, o.footprint);
+  b2BodyDef bd;
+  bd.type = b2_dynamicBody;
+  bd.position.Set(static_cast<float>(start(0)), static_cast<float>(start(1)));
+  bd.angle = static_cast<float>(start(2));
+  bd.allowSleep = false;
+  bd.bullet = true;
+  bd.fixedRotation = true;  // a frictionless disc takes no torque from a contact: the heading is the controls'
+  physics_->p = start.head<2>();
+  physics_->phi = start(2);
+  physics_->body = physics_->world.CreateBody(&bd);
+  b2FixtureDef fd;
+  b2CircleShape disc;
+  disc.m_radius = static_cast<float>(options.radius);
+  fd.shape = &disc;
+  fd.density = static_cast<float>(options.density);
+  fd.friction = 0.0f;
+  physics_->body->CreateFixture(&fd);
+}
+
+PlanarRobotBody::~PlanarRobotBody() = default;
+
+void PlanarRobotBody::drive(const slam::Vec3& d, double dt) {
+  // The control step's increment d (robot frame at its start) moves the pose to
+  // odometryMotion(x, d): the body runs along that chord at constant velocity over the substeps
+  // while the heading turns evenly, so the end of every free step is the motion model's pose.
+  Physics& ph = *physics_;
+  b2Body* b = ph.body;
+  const int n = options_.substeps;
+  const double h = dt / n;
+  const Eigen::Vector2d chord = slam::rotation2(ph.phi) * d.head<2>();
+  const Eigen::Vector2d p0 = ph.p;
+  const double phi0 = ph.phi;
+  bool touched = false, blocked = false;
+  for (int i = 0; i < n; ++i) {
+    b->SetLinearVelocity(b2Vec2(static_cast<float>(chord.x() / dt), static_cast<float>(chord.y() / dt)));
+    ph.world.Step(static_cast<float>(h), 8, 3);
+    bool contact = false;
+    for (const b2ContactEdge* c = b->GetContactList(); c; c = c->next)
+      if (c->contact->IsTouching()) contact = true;
+    // A contact, or Box2D's time of impact holding the body back before a contact forms: its
+    // position off the free path by more than its single precision could make it (1 mm).
+    const b2Vec2 q = b->GetPosition();
+    const Eigen::Vector2d free_p = p0 + chord * (static_cast<double>(i + 1) / n);
+    if (contact || (Eigen::Vector2d(q.x, q.y) - free_p).norm() > 1e-3) blocked = true;
+    if (blocked) {
+      // From the first contact of the step on, the position is Box2D's.
+      ph.p = Eigen::Vector2d(q.x, q.y);
+      touched = true;
+    } else {
+      ph.p = free_p;
+    }
+    ph.phi = slam::wrapAngle(phi0 + d(2) * (static_cast<double>(i + 1) / n));
+    b->SetTransform(b2Vec2(static_cast<float>(ph.p.x()), static_cast<float>(ph.p.y())), static_cast<float>(ph.phi));
+  }
+  b->SetLinearVelocity(b2Vec2(0.0f, 0.0f));
+  if (touched) ++collision_steps_;
+}
+
+void PlanarRobotBody::driveUnicycle(double v, double w, double dt) { drive(slam::unicycleIncrement(v, w, dt), dt); }
+
+void PlanarRobotBody::driveBicycle(double v, double gamma, double wheelbase, double dt) {
+  drive(slam::bicycleIncrement(v, gamma, dt, wheelbase), dt);
+}
+
+slam::Vec3 PlanarRobotBody::pose() const { return slam::Vec3(physics_->p.x(), physics_->p.y(), physics_->phi); }
+
+}  // namespace sim

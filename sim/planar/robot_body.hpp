@@ -1,0 +1,54 @@
+#pragma once
+// sim::PlanarRobotBody: the planar robot as a Box2D body (a disc) among static walls and
+// obstacles, driven by control inputs: a unicycle's (speed, turn rate) or a car's (speed,
+// steer) over a control step. The step's robot-frame increment (unicycleIncrement's exact arc,
+// bicycleIncrement's Euler step: the generators' models) sets the chord the body runs along
+// over its Box2D substeps; free motion is integrated in double precision beside Box2D, so that
+// with nothing in the way each step ends at the motion model's pose (to rounding), and from a
+// substep where it touches a wall or an obstacle on its position is Box2D's (it stops, or slides).
+// The disc has a fixed rotation: frictionless contacts give it no torque, and the heading is
+// the integral of the controls. docs/planar-slam.md, section 15.5.
+
+#include <memory>
+#include <vector>
+
+#include "sim/scenario.hpp"
+#include "slam/planar/planar_motion.hpp"
+
+namespace sim {
+
+struct PlanarRobotBodyOptions {
+  double radius = 0.3;   ///< footprint radius [m]; typical 0.2-1
+  int substeps = 8;      ///< Box2D steps per control step, >= 1
+  double density = 50.0; ///< [kg/m^2]
+};
+
+class PlanarRobotBody {
+ public:
+  /// start: the initial pose [x, y, heading] [m, m, rad]. Throws std::invalid_argument on bad options.
+  PlanarRobotBody(const slam::Vec3& start, const std::vector<WallConfig>& walls,
+                  const std::vector<ObstacleConfig>& obstacles, const PlanarRobotBodyOptions& options = {});
+  ~PlanarRobotBody();
+  PlanarRobotBody(const PlanarRobotBody&) = delete;
+  PlanarRobotBody& operator=(const PlanarRobotBody&) = delete;
+
+  /// One control step of dt [s] with forward speed v [m/s] and turn rate w [rad/s].
+  void driveUnicycle(double v, double w, double dt);
+  /// One control step of dt with speed v [m/s], steer gamma [rad] and wheelbase L [m]
+  /// (the rear axle's centre is the body's origin).
+  void driveBicycle(double v, double gamma, double wheelbase, double dt);
+
+  /// The pose now [x, y, heading in (-pi, pi]].
+  slam::Vec3 pose() const;
+  /// Control steps in which the body touched a wall or an obstacle.
+  int collisionSteps() const { return collision_steps_; }
+
+ private:
+  struct Physics;
+  void drive(const slam::Vec3& d, double dt);
+  std::unique_ptr<Physics> physics_;
+  PlanarRobotBodyOptions options_;
+  int collision_steps_ = 0;
+};
+
+}  // namespace sim
