@@ -99,6 +99,10 @@ EstimatorSetup makePlanarEstimator(const Scenario& scenario, const EstimatorConf
     o.sigma_range = c.sigma_range;
     o.sigma_bearing = c.sigma_bearing;
   }
+  if (pc.sensor) {  // the sensor model's noise (robot.sensor)
+    o.sigma_range = pc.sensor->sigma_range;
+    o.sigma_bearing = pc.sensor->sigma_bearing;
+  }
   o.fastslam = est.fastslam;
   o.observability_from = est.observability_from;
   const auto* source = dynamic_cast<const PlanarRun*>(&truth);

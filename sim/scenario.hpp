@@ -339,6 +339,21 @@ struct PlanarConfig {
   int substeps = 8;             ///< box2d: Box2D steps per control step
   std::vector<WallConfig> walls;
   std::vector<ObstacleConfig> obstacles;
+  /// The range-bearing sensor as a model of its own (YAML robot.sensor, truth: box2d only;
+  /// sim/planar/range_bearing_sensor.hpp): the landmarks are Box2D poles, seen in a field of view
+  /// and range, occluded by ray casts, with noise, dropout and clutter. Unset: the course
+  /// generator's returns (every landmark in range, no occlusion, dropout or clutter).
+  struct Sensor {
+    double min_range = 0.5, max_range = 5.0;  ///< [m]
+    double fov = 6.283185307179586;           ///< full field of view [rad] (YAML fov_deg)
+    double sigma_range = 0.1;                 ///< [m]
+    double sigma_bearing = 0.0872664625997165;  ///< [rad] (YAML sigma_bearing_deg)
+    double dropout = 0.0;                     ///< probability a visible pole gives no return
+    double clutter = 0.0;                     ///< mean clutter returns per scan (id -1)
+    bool occlusion = true;
+    double pole_radius = 0.1;                 ///< [m]
+  };
+  std::optional<Sensor> sensor;
 };
 
 struct Scenario {

@@ -549,7 +549,7 @@ void readRobot(MapReader& r, PlanarConfig& p) {
       "sigma_speed_fraction", "sigma_turn_rate_deg", "sigma_range", "sigma_bearing_deg", "max_steer_deg",
       "max_steer_rate_deg", "wheelbase", "observe_every", "at_waypoint", "loops", "sigma_speed", "sigma_steer_deg",
       "unbiased_increment", "waypoints", "odometry_id", "range_bearing_id", "truth", "radius", "substeps", "walls",
-      "obstacles"};
+      "obstacles", "sensor"};
   using C = PlanarConfig::Course;
   std::string course;
   if (!r.choice<C>("course", p.course, {{"huang_circle", C::HuangCircle}, {"bailey_loop", C::BaileyLoop}},
@@ -569,7 +569,7 @@ void readRobot(MapReader& r, PlanarConfig& p) {
       r.diag().error(r.get("truth").Mark(), r.at("truth"), "expected one of generator, box2d; got '" + truth + "'");
     p.box2d = truth == "box2d";
   }
-  for (const char* k : {"radius", "substeps", "walls", "obstacles"})
+  for (const char* k : {"radius", "substeps", "walls", "obstacles", "sensor"})
     if (!p.box2d && r.has(k))
       r.diag().error(r.keyMark(k), r.at(k), "is used with truth: box2d only (the robot as a Box2D body)");
   r.number("radius", p.radius, above(0));
@@ -577,6 +577,22 @@ void readRobot(MapReader& r, PlanarConfig& p) {
   std::map<std::string, int> names;
   readList(r, "walls", "walls", p.walls, [&](MapReader& w, WallConfig& c) { readWall(w, c, names); });
   readList(r, "obstacles", "obstacles", p.obstacles, [&](MapReader& o, ObstacleConfig& c) { readObstacle(o, c, names); });
+  if (auto sn = r.section("sensor")) {
+    PlanarConfig::Sensor& c = p.sensor.emplace();
+    sn->number("min_range", c.min_range, above(0));
+    sn->number("max_range", c.max_range, above(0));
+    if (!(c.max_range > c.min_range))
+      sn->diag().error(sn->has("max_range") ? sn->get("max_range").Mark() : sn->mark(), sn->at("max_range"),
+                       "expected above min_range (" + fmt(c.min_range) + " m)");
+    sn->number("fov_deg", c.fov, Range{0, 360, true, false}, Need::Optional, kDeg);
+    sn->number("sigma_range", c.sigma_range, above(0));
+    sn->number("sigma_bearing_deg", c.sigma_bearing, above(0), Need::Optional, kDeg);
+    sn->number("dropout", c.dropout, Range{0, 1, false, true});
+    sn->number("clutter_per_scan", c.clutter, closed(0, 100));
+    sn->boolean("occlusion", c.occlusion);
+    sn->number("pole_radius", c.pole_radius, above(0));
+    sn->finish();
+  }
   if (p.course == C::HuangCircle) {
     slam::HuangCircleConfig& c = p.huang;
     r.number("speed", c.v, above(0));

@@ -5,6 +5,7 @@
 
 #include <memory>
 
+#include "sim/planar/range_bearing_sensor.hpp"
 #include "sim/planar/robot_body.hpp"
 #include "slam/planar/bailey_loop.hpp"
 #include "slam/planar/huang_circle.hpp"
@@ -23,14 +24,37 @@ slam::RangeBearingScan scanOf(const std::vector<slam::RangeBearingObservation>& 
   return s;
 }
 
-// The Box2D body of `truth: box2d`, or null.
-std::unique_ptr<PlanarRobotBody> makeBody(const PlanarConfig& pc, const slam::Vec3& start) {
+// The Box2D body of `truth: box2d`, or null; with the sensor model, the landmarks as its poles.
+std::unique_ptr<PlanarRobotBody> makeBody(const PlanarConfig& pc, const slam::Vec3& start,
+                                          const std::vector<slam::Vec2>& landmarks) {
   if (!pc.box2d) return nullptr;
   PlanarRobotBodyOptions o;
   o.radius = pc.radius;
   o.substeps = pc.substeps;
-  return std::make_unique<PlanarRobotBody>(start, pc.walls, pc.obstacles, o);
+  auto body = std::make_unique<PlanarRobotBody>(start, pc.walls, pc.obstacles, o);
+  if (pc.sensor) body->addPoles(landmarks, pc.sensor->pole_radius);
+  return body;
 }
+
+// The sensor model's scan (robot.sensor), as the generator's observations type.
+class SensorModel {
+ public:
+  SensorModel(const PlanarConfig& pc, std::uint64_t seed, std::uint64_t run)
+      : noise_(seed, run, "planar/rb_noise"), dropout_(seed, run, "planar/rb_dropout"), clutter_(seed, run, "planar/rb_clutter") {
+    const PlanarConfig::Sensor& s = *pc.sensor;
+    o_.min_range = s.min_range, o_.max_range = s.max_range, o_.fov = s.fov;
+    o_.sigma_range = s.sigma_range, o_.sigma_bearing = s.sigma_bearing;
+    o_.dropout = s.dropout, o_.clutter = s.clutter, o_.occlusion = s.occlusion;
+  }
+  std::vector<slam::RangeBearing> scan(const slam::Vec3& x, const std::vector<slam::Vec2>& landmarks,
+                                       const PlanarRobotBody* body) {
+    return measureRangeBearing(x, landmarks, body, o_, {&noise_, &dropout_, &clutter_});
+  }
+
+ private:
+  RangeBearingSensorOptions o_;
+  slam::Rng noise_, dropout_, clutter_;
+};
 
 }  // namespace
 
@@ -46,7 +70,10 @@ PlanarRun::PlanarRun(const Scenario& scenario, std::uint64_t run) {
     control_dt_ = c.dt;
     slam::HuangCircleRun sim(c, scenario.seed, run);
     landmarks_ = sim.landmarks();
-    std::unique_ptr<PlanarRobotBody> body = makeBody(pc, sim.truePose());
+    std::unique_ptr<PlanarRobotBody> body = makeBody(pc, sim.truePose(), landmarks_);
+    std::unique_ptr<SensorModel> sensor = pc.sensor ? std::make_unique<SensorModel>(pc, scenario.seed, run) : nullptr;
+    std::vector<std::vector<slam::RangeBearing>> model_scans;
+    if (sensor) model_scans.push_back(sensor->scan(sim.truePose(), landmarks_, body.get()));
     poses_.push_back(sim.truePose());
     std::vector<std::vector<slam::RangeBearingObservation>> obs;
     obs.push_back(sim.observe());
@@ -60,6 +87,7 @@ PlanarRun::PlanarRun(const Scenario& scenario, std::uint64_t run) {
       controls.push_back(sim.lastControl());
       poses_.push_back(sim.truePose());
       obs.push_back(sim.observe());
+      if (sensor) model_scans.push_back(sensor->scan(sim.truePose(), landmarks_, body.get()));
     }
     if (body) collision_steps_ = body->collisionSteps();
     for (int k = 0; k < frames; ++k) {
@@ -73,8 +101,9 @@ PlanarRun::PlanarRun(const Scenario& scenario, std::uint64_t run) {
         bv.w_b = Eigen::Vector3d(0.0, 0.0, controls[k](1));
         f.events.push_back(slam::SensorEvent{f.t, pc.odometry_id, bv});
       }
-      f.events.push_back(slam::SensorEvent{
-          f.t, pc.range_bearing_id, scanOf(obs[static_cast<std::size_t>(k)], k, f.t, c.sigma_range, c.sigma_bearing)});
+      slam::RangeBearingScan scan = scanOf(obs[static_cast<std::size_t>(k)], k, f.t, c.sigma_range, c.sigma_bearing);
+      if (sensor) scan.returns = model_scans[static_cast<std::size_t>(k)];
+      f.events.push_back(slam::SensorEvent{f.t, pc.range_bearing_id, scan});
     }
   } else {
     // A control step every dt, a scan every observe_every steps; the noisy controls of step s
@@ -83,7 +112,10 @@ PlanarRun::PlanarRun(const Scenario& scenario, std::uint64_t run) {
     control_dt_ = c.dt;
     slam::BaileyLoopRun sim(c, scenario.seed, run);
     landmarks_ = sim.landmarks();
-    std::unique_ptr<PlanarRobotBody> body = makeBody(pc, sim.truePose());
+    std::unique_ptr<PlanarRobotBody> body = makeBody(pc, sim.truePose(), landmarks_);
+    std::unique_ptr<SensorModel> sensor = pc.sensor ? std::make_unique<SensorModel>(pc, scenario.seed, run) : nullptr;
+    std::vector<std::vector<slam::RangeBearing>> model_scans;
+    if (sensor) model_scans.push_back(sensor->scan(sim.truePose(), landmarks_, body.get()));
     const int S = std::min(sim.steps(), (frames - 1) * c.observe_every);
     poses_.push_back(sim.truePose());
     std::vector<slam::Vec2> controls;
@@ -99,7 +131,10 @@ PlanarRun::PlanarRun(const Scenario& scenario, std::uint64_t run) {
       }
       controls.push_back(sim.lastControl());
       poses_.push_back(sim.truePose());
-      if (sim.observationDue()) obs.push_back(sim.observe());
+      if (sim.observationDue()) {
+        obs.push_back(sim.observe());
+        if (sensor) model_scans.push_back(sensor->scan(sim.truePose(), landmarks_, body.get()));
+      }
     }
     if (body) collision_steps_ = body->collisionSteps();
     for (int k = 0; k < frames; ++k) {
@@ -114,8 +149,9 @@ PlanarRun::PlanarRun(const Scenario& scenario, std::uint64_t run) {
         u.steer = controls[static_cast<std::size_t>(s)](1);
         f.events.push_back(slam::SensorEvent{u.t, pc.odometry_id, u});
       }
-      f.events.push_back(slam::SensorEvent{
-          f.t, pc.range_bearing_id, scanOf(obs[static_cast<std::size_t>(k)], k, f.t, c.sigma_range, c.sigma_bearing)});
+      slam::RangeBearingScan scan = scanOf(obs[static_cast<std::size_t>(k)], k, f.t, c.sigma_range, c.sigma_bearing);
+      if (sensor) scan.returns = model_scans[static_cast<std::size_t>(k)];
+      f.events.push_back(slam::SensorEvent{f.t, pc.range_bearing_id, scan});
     }
   }
   ids_.statics = static_cast<int>(landmarks_.size());

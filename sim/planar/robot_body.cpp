@@ -12,6 +12,8 @@ namespace sim {
 struct PlanarRobotBody::Physics {
   b2World world{b2Vec2(0.0f, 0.0f)};  // top view: no gravity in the ground plane
   b2Body* body = nullptr;
+  std::vector<b2Fixture*> poles;      // pole i: landmark i
+  std::vector<slam::Vec2> pole_centres;
   // The pose in double precision: Box2D's single-precision position and angle gather a bias
   // of rounding when the same small increment is added to a large coordinate step after step
   // (measured: 0.085 m and 0.011 rad off Huang's truth after ten loops). Free motion is
@@ -120,6 +122,49 @@ void PlanarRobotBody::driveUnicycle(double v, double w, double dt) { drive(slam:
 
 void PlanarRobotBody::driveBicycle(double v, double gamma, double wheelbase, double dt) {
   drive(slam::bicycleIncrement(v, gamma, dt, wheelbase), dt);
+}
+
+void PlanarRobotBody::addPoles(const std::vector<slam::Vec2>& centres, double radius) {
+  for (const slam::Vec2& c : centres) {
+    b2BodyDef bd;
+    bd.type = b2_staticBody;
+    bd.position.Set(static_cast<float>(c.x()), static_cast<float>(c.y()));
+    b2Body* b = physics_->world.CreateBody(&bd);
+    b2CircleShape circle;
+    circle.m_radius = static_cast<float>(radius);
+    b2FixtureDef fd;
+    fd.shape = &circle;
+    fd.friction = 0.0f;
+    physics_->poles.push_back(b->CreateFixture(&fd));
+    physics_->pole_centres.push_back(c);
+  }
+}
+
+namespace {
+
+// The closest fixture a ray meets, other than the robot's own.
+class ClosestHit : public b2RayCastCallback {
+ public:
+  explicit ClosestHit(const b2Body* robot) : robot_(robot) {}
+  float ReportFixture(b2Fixture* fixture, const b2Vec2&, const b2Vec2&, float fraction) override {
+    if (fixture->GetBody() == robot_) return -1.0f;  // ignore, go on
+    hit = fixture;
+    best = fraction;
+    return fraction;  // clip the ray here: only closer fixtures are reported from now on
+  }
+  const b2Body* robot_;
+  b2Fixture* hit = nullptr;
+  float best = 1.0f;
+};
+
+}  // namespace
+
+bool PlanarRobotBody::occluded(const slam::Vec2& from, int pole) const {
+  const slam::Vec2& c = physics_->pole_centres[static_cast<std::size_t>(pole)];
+  ClosestHit cb(physics_->body);
+  physics_->world.RayCast(&cb, b2Vec2(static_cast<float>(from.x()), static_cast<float>(from.y())),
+                          b2Vec2(static_cast<float>(c.x()), static_cast<float>(c.y())));
+  return cb.hit != nullptr && cb.hit != physics_->poles[static_cast<std::size_t>(pole)];
 }
 
 slam::Vec3 PlanarRobotBody::pose() const { return slam::Vec3(physics_->p.x(), physics_->p.y(), physics_->phi); }

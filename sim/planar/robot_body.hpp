@@ -40,6 +40,12 @@ class PlanarRobotBody {
 
   /// The pose now [x, y, heading in (-pi, pi]].
   slam::Vec3 pose() const;
+  /// Landmarks as poles: static Box2D discs of `radius` at `centres` (pole i is landmark i); the
+  /// robot collides with them too.
+  void addPoles(const std::vector<slam::Vec2>& centres, double radius);
+  /// True when the segment from `from` to pole `pole`'s centre meets a wall, an obstacle or
+  /// another pole before it reaches that pole (Box2D ray cast); the robot's own disc is ignored.
+  bool occluded(const slam::Vec2& from, int pole) const;
   /// Control steps in which the body touched a wall or an obstacle.
   int collisionSteps() const { return collision_steps_; }
 
