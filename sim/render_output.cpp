@@ -11,6 +11,7 @@
 
 #include "render/gl/gl_renderer.hpp"
 #include "sim/estimation_run.hpp"
+#include "sim/image_sensor.hpp"
 #include "sim/output_dir.hpp"
 #include "sim/scenario_loader.hpp"
 #include "sim/simulate_output.hpp"
@@ -209,8 +210,9 @@ RenderOutcome writeRenderDirectory(const Scenario& s, const RenderOutputOptions&
   out.scenario_hash = scenarioHash(s);
   StagedDirectory dir(o.out, o.overwrite);
   Simulation run(s, 0);
-  render::GlRendererOptions ro;
-  ro.texture_seed = s.seed;
+  // The renderer of image mode (textures from the seed at sensor.texels_per_m), so that the
+  // PNGs are the images the front end would track.
+  const render::GlRendererOptions ro = rendererOptions(s);
   render::GlRenderer renderer(s.camera.intrinsics, run.world().staticSolids(), ro);
   render::RenderedImage img;
   nlohmann::json frames = nlohmann::json::array();

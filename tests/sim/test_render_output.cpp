@@ -81,3 +81,21 @@ TEST_CASE("writeRenderDirectory writes the same bytes every time", "[render][sce
   fs::remove_all(a);
   fs::remove_all(b);
 }
+
+TEST_CASE("writeRenderDirectory renders with image mode's texture density, sensor.texels_per_m", "[render][scenario]") {
+  // The PNGs are the images image mode tracks: at another texel density the colour differs,
+  // while depth and ids (geometry) do not.
+  const fs::path a = scratch("tex64"), b = scratch("tex16");
+  sim::RenderOutputOptions o;
+  o.first = 0;
+  o.end = 1;
+  o.out = a.string();
+  sim::writeRenderDirectory(room({"duration=1", "sensor.type=image"}), o);
+  o.out = b.string();
+  sim::writeRenderDirectory(room({"duration=1", "sensor.type=image", "sensor.texels_per_m=16"}), o);
+  CHECK(slambot_test::slurp(a / "frame_000000.png") != slambot_test::slurp(b / "frame_000000.png"));
+  CHECK(slambot_test::slurp(a / "depth_000000.png") == slambot_test::slurp(b / "depth_000000.png"));
+  CHECK(slambot_test::slurp(a / "id_000000.png") == slambot_test::slurp(b / "id_000000.png"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
