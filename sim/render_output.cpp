@@ -197,13 +197,22 @@ RenderOutcome writeVideoDirectory(Scenario s, const RenderOutputOptions& o, int 
 
 }  // namespace
 
-RenderOutcome writeRenderDirectory(const Scenario& s, const RenderOutputOptions& o) {
+int renderedFrameEnd(const Scenario& s, int first, int end) {
+  if (s.planar)
+    throw std::invalid_argument("scenario '" + s.name +
+                                "' is a planar robot scenario (robot:): it has no camera or world to render; use run, "
+                                "mc or observe");
   const int count = s.frameCount();
-  const int first = o.first, end = o.end < 0 ? count : o.end;
+  if (end < 0) end = count;
   if (first < 0 || first >= end || end > count)
     throw std::invalid_argument("frames " + std::to_string(first) + ":" + std::to_string(end) +
                                 ": need 0 <= first < end <= " + std::to_string(count) + " (the scenario has " +
                                 std::to_string(count) + " frames)");
+  return end;
+}
+
+RenderOutcome writeRenderDirectory(const Scenario& s, const RenderOutputOptions& o) {
+  const int first = o.first, end = renderedFrameEnd(s, o.first, o.end);
   if (o.video) return writeVideoDirectory(s, o, first, end);
 
   RenderOutcome out;

@@ -32,6 +32,11 @@ struct RenderOutcome {
   bool diverged = false;      ///< with video: the filter diverged (later frames show no estimate)
 };
 
+/// The end of the frame range [first, end) of `s` to render (end -1: all its frames), checked
+/// for `render` and `export`: throws std::invalid_argument for a range outside the scenario
+/// (0 <= first < end <= frames) or a planar robot scenario, which has no camera or world.
+int renderedFrameEnd(const Scenario& s, int first, int end);
+
 /// Render the scenario's frames [first, end) into options.out. Throws std::invalid_argument
 /// for a frame range outside the scenario or, with video, an estimator type that has no SLAM
 /// to run on images (`bot`); OutputError when writing fails; std::runtime_error when OSMesa

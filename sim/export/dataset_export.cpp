@@ -12,6 +12,7 @@
 #include "sim/eval/trajectory.hpp"
 #include "sim/image_sensor.hpp"
 #include "sim/output_dir.hpp"
+#include "sim/render_output.hpp"
 #include "sim/scenario_loader.hpp"
 #include "sim/simulate_output.hpp"
 #include "sim/simulation.hpp"
@@ -461,12 +462,7 @@ class Exporter {
 }  // namespace
 
 ExportOutcome exportDataset(const Scenario& scenario, const ExportOptions& o) {
-  const int count = scenario.frameCount();
-  const int first = o.first, end = o.end < 0 ? count : o.end;
-  if (first < 0 || first >= end || end > count)
-    throw std::invalid_argument("frames " + std::to_string(first) + ":" + std::to_string(end) +
-                                ": need 0 <= first < end <= " + std::to_string(count) + " (the scenario has " +
-                                std::to_string(count) + " frames)");
+  const int first = o.first, end = renderedFrameEnd(scenario, o.first, o.end);
   if (o.format == DatasetFormat::Kitti && !std::regex_match(o.sequence, std::regex("[0-9][0-9]")))
     throw std::invalid_argument("--sequence '" + o.sequence + "': expected two digits, e.g. 00 (KITTI's folder names)");
   Scenario s = scenario;

@@ -47,7 +47,7 @@ struct ExportOutcome {
 };
 
 /// Export the scenario's frames [first, end) of run `run`. Throws std::invalid_argument for a
-/// frame range outside the scenario or a bad sequence name, OutputError / OutputRefused for
+/// frame range outside the scenario, a planar robot scenario or a bad sequence name, OutputError / OutputRefused for
 /// the folder, std::runtime_error when OSMesa fails. Nothing is left at options.out then.
 ExportOutcome exportDataset(const Scenario& scenario, const ExportOptions& options);
 

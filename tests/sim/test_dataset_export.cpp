@@ -17,6 +17,7 @@
 #include "sim/export/dataset_export.hpp"
 #include "sim/image_sensor.hpp"
 #include "sim/output_dir.hpp"
+#include "sim/render_output.hpp"
 #include "sim/scenario_loader.hpp"
 #include "sim/simulation.hpp"
 
@@ -346,7 +347,7 @@ TEST_CASE("a scene exported as TUM RGB-D: colour, depth at 5000 per metre, lists
   fs::remove_all(out);
 }
 
-TEST_CASE("export refuses an existing folder, a frame range outside the scenario and a bad KITTI sequence, writing nothing",
+TEST_CASE("export refuses an existing folder, a frame range outside the scenario, a bad KITTI sequence and a planar robot scenario, writing nothing",
           "[export]") {
   const sim::Scenario s = load("room_static.yaml", {"duration=0.2"});
   const fs::path out = scratch("refuse");
@@ -359,6 +360,14 @@ TEST_CASE("export refuses an existing folder, a frame range outside the scenario
   o.end = -1;
   o.sequence = "7";
   CHECK_THROWS_WITH(sim::exportDataset(s, o), Catch::Contains("expected two digits"));
+  CHECK_FALSE(fs::exists(out));
+  // A planar robot scenario has no camera to export (nor to render).
+  o.sequence = "00";
+  CHECK_THROWS_WITH(sim::exportDataset(load("huang_circles.yaml"), o), Catch::Contains("planar robot scenario"));
+  CHECK_FALSE(fs::exists(out));
+  sim::RenderOutputOptions ro;
+  ro.out = out.string();
+  CHECK_THROWS_WITH(sim::writeRenderDirectory(load("huang_circles.yaml"), ro), Catch::Contains("planar robot scenario"));
   CHECK_FALSE(fs::exists(out));
   fs::create_directories(out);
   std::ofstream(out / "mine.txt") << "a user's file\n";

@@ -42,7 +42,7 @@ TEST_CASE("export prints the frames and what the format cannot hold, and export.
   fs::remove_all(out);
 }
 
-TEST_CASE("export refuses an unknown format, a bad frame range and a bad sequence with exit 2, writing nothing",
+TEST_CASE("export refuses an unknown format, a bad frame range, a bad sequence and a planar scenario with exit 2, writing nothing",
           "[cli][export]") {
   const fs::path out = scratch("bad");
   const std::string base = "export " + kScenarios + "room_static.yaml --out " + out.string();
@@ -59,4 +59,8 @@ TEST_CASE("export refuses an unknown format, a bad frame range and a bad sequenc
     CHECK(r.out.find(c.message) != std::string::npos);
     CHECK_FALSE(fs::exists(out));
   }
+  const auto r = runSlambot("export " + kScenarios + "huang_circles.yaml --format kitti --out " + out.string());
+  CHECK(r.code == 2);
+  CHECK(r.out.find("scenario 'huang_circles' is a planar robot scenario (robot:): it has no camera") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
 }

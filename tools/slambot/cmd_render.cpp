@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include <iostream>
 
 #include "cli_common.hpp"
 #include "sim/render_output.hpp"
@@ -25,11 +24,6 @@ struct RenderArgs {
 int runRender(const RenderArgs& a) {
   sim::Scenario s;
   if (!cli::loadOrReport(a.file, a.overrides, &s)) return cli::kExitBadInput;
-  if (s.planar) {
-    std::cerr << "slambot render: " << a.file
-              << ": a planar robot scenario (robot:) has no camera or world to render; use run, mc or observe\n";
-    return cli::kExitBadInput;
-  }
   if (a.seed >= 0) s.seed = static_cast<std::uint64_t>(a.seed);
   sim::RenderOutputOptions o;
   o.out = a.out;
