@@ -23,6 +23,13 @@ option(SLAMBOT_FUZZ "Build the libFuzzer targets of tools/fuzz (needs clang)" OF
 # bit-identical with itself at any thread count. tools/build --native builds one in build-native/.
 option(SLAMBOT_NATIVE "Compile for this machine's CPU (-march=native)" OFF)
 
+# Python bindings (python/, docs/python.md): pybind11 and numpy from Debian. The static libraries
+# are then compiled as position-independent code, since the module links them into a shared object.
+option(SLAMBOT_PYTHON "Build the Python module slambot (pybind11) into build/python" ON)
+if(SLAMBOT_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 add_compile_options(-Wall -Wextra -pedantic)
 if(SLAMBOT_NATIVE)
   add_compile_options(-march=native)
@@ -140,6 +147,17 @@ configure_package_config_file(cmake/slambotConfig.cmake.in ${CMAKE_BINARY_DIR}/s
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/slambotConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/slambotConfig.cmake ${CMAKE_BINARY_DIR}/slambotConfigVersion.cmake
         DESTINATION ${SLAMBOT_CMAKE_DIR})
+
+if(SLAMBOT_PYTHON)
+  # Debian's interpreter, not the first python3 on PATH (which may be another installation).
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 REQUIRED CONFIG)
+  add_subdirectory(python)
+endif()
 
 enable_testing()
 if(SLAMBOT_TESTS)

@@ -26,3 +26,15 @@ add_test(NAME workflow_snakemake_local
   COMMAND ${CMAKE_SOURCE_DIR}/tools/workflow/test_local $<TARGET_FILE:slambot>)
 # find_package(slambot) from an install tree, by an outside project (tools/package/example).
 add_test(NAME package_install COMMAND ${CMAKE_SOURCE_DIR}/tools/package/test ${CMAKE_BINARY_DIR})
+# The Python package (python/, docs/python.md): its unit tests, and the example of docs/examples
+# reproducing docs/results.md's "Dead reckoning against MonoSLAM" table row for row.
+if(SLAMBOT_PYTHON)
+  add_test(NAME python_bindings
+    COMMAND ${Python_EXECUTABLE} -m unittest -v tests/python/test_bindings.py
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  add_test(NAME python_example_results
+    COMMAND ${Python_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/python/check_example.py ${CMAKE_BINARY_DIR}/python_example
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(python_bindings python_example_results PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SLAMBOT_SOURCE=${CMAKE_SOURCE_DIR}")
+endif()
