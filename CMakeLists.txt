@@ -23,12 +23,11 @@ option(SLAMBOT_FUZZ "Build the libFuzzer targets of tools/fuzz (needs clang)" OF
 # bit-identical with itself at any thread count. tools/build --native builds one in build-native/.
 option(SLAMBOT_NATIVE "Compile for this machine's CPU (-march=native)" OFF)
 
-# Python bindings (python/, docs/python.md): pybind11 and numpy from Debian. The static libraries
-# are then compiled as position-independent code, since the module links them into a shared object.
+# Python bindings (python/, docs/python.md): pybind11 and numpy from Debian.
 option(SLAMBOT_PYTHON "Build the Python module slambot (pybind11) into build/python" ON)
-if(SLAMBOT_PYTHON)
-  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-endif()
+# Position-independent code everywhere: the static libraries are linked into shared objects, the
+# media plugin (media/) and the Python module.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 add_compile_options(-Wall -Wextra -pedantic)
 if(SLAMBOT_NATIVE)
@@ -76,6 +75,17 @@ if(NOT OpenCV_FOUND)
     list(PREPEND OpenCV_LIBS ${OPENCV_${m}_LIB})
   endforeach()
 endif()
+# The modules as link items, by name: the programs link the light ones only; imgcodecs and videoio
+# (with GDAL, FFmpeg, GStreamer behind them) are the media plugin's.
+foreach(m ${SLAMBOT_OPENCV_MODULES})
+  if(TARGET opencv_${m})
+    set(SLAMBOT_OPENCV_${m} opencv_${m})
+  else()
+    set(SLAMBOT_OPENCV_${m} ${OPENCV_${m}_LIB})
+  endif()
+endforeach()
+set(SLAMBOT_OPENCV_LIGHT ${SLAMBOT_OPENCV_video} ${SLAMBOT_OPENCV_imgproc} ${SLAMBOT_OPENCV_core})
+include(GNUInstallDirs)
 
 # Version string compiled into outputs (summary.json): project version plus the git commit
 # (and ".dirty" when tracked files differ from it), refreshed at every build by
@@ -97,19 +107,38 @@ target_link_libraries(slam PUBLIC Eigen3::Eigen PRIVATE Boost::headers)
 # The image front end, the one part of slam/ that uses OpenCV (privately: its header is Eigen only).
 file(GLOB SLAM_FRONTEND_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/slam/frontend/*.cpp)
 add_library(slam_frontend STATIC ${SLAM_FRONTEND_SOURCES})
-target_link_libraries(slam_frontend PUBLIC slam PRIVATE ${OpenCV_LIBS})
+target_link_libraries(slam_frontend PUBLIC slam PRIVATE ${SLAMBOT_OPENCV_LIGHT})
 target_include_directories(slam_frontend PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-# Overlays drawn on images and videos written from them (OpenCV privately: the headers are Eigen and std only).
-file(GLOB VIZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/viz/*.cpp)
-add_library(viz STATIC ${VIZ_SOURCES})
-target_link_libraries(viz PUBLIC slam PRIVATE ${OpenCV_LIBS})
-target_include_directories(viz PRIVATE ${OpenCV_INCLUDE_DIRS})
-
+# The scene, the projection sensor and GlRenderer's public half. OSMesa's half, PNG encoding and
+# video files are in the media plugin, libslambot_media.so (media/), which render/gl/media_plugin.cpp
+# loads on first use: a verb that renders nothing and touches no image or video file never loads
+# OSMesa, imgcodecs or videoio (docs/results.md, "Start-up time").
+set(SLAMBOT_MEDIA_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/slambot)
 file(GLOB_RECURSE RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/render/*.cpp)
 add_library(render STATIC ${RENDER_SOURCES})
-target_link_libraries(render PUBLIC slam PRIVATE PkgConfig::OSMESA)
-target_include_directories(render PRIVATE ${GL_HEADER_DIR})
+target_link_libraries(render PUBLIC slam PRIVATE ${CMAKE_DL_LIBS})
+target_include_directories(render PRIVATE ${CMAKE_BINARY_DIR}/generated)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/render/gl/media_plugin.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SLAMBOT_MEDIA_BUILD_PATH=\"${CMAKE_BINARY_DIR}/libslambot_media.so\";SLAMBOT_MEDIA_INSTALL_PATH=\"${CMAKE_INSTALL_FULL_LIBDIR}/slambot/libslambot_media.so\"")
+add_dependencies(render slambot_version)
+
+# Overlays drawn on images (imgproc) and the image and video files, through the media plugin.
+file(GLOB VIZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/viz/*.cpp)
+add_library(viz STATIC ${VIZ_SOURCES})
+target_link_libraries(viz PUBLIC slam PRIVATE render ${SLAMBOT_OPENCV_LIGHT})
+target_include_directories(viz PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# The media plugin. Its copies of the static libraries stay private to it (hidden, excluded from
+# its dynamic symbols): the one entry point is slambot_media_plugin.
+file(GLOB MEDIA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/media/*.cpp)
+add_library(slambot_media MODULE ${MEDIA_SOURCES})
+target_link_libraries(slambot_media PRIVATE render PkgConfig::OSMESA ${SLAMBOT_OPENCV_imgcodecs}
+  ${SLAMBOT_OPENCV_videoio} ${SLAMBOT_OPENCV_LIGHT})
+target_include_directories(slambot_media PRIVATE ${GL_HEADER_DIR} ${OpenCV_INCLUDE_DIRS} ${CMAKE_BINARY_DIR}/generated)
+target_link_options(slambot_media PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+set_target_properties(slambot_media PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} PREFIX "lib")
 
 file(GLOB_RECURSE SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/sim/*.cpp)
 add_library(sim STATIC ${SIM_SOURCES})
@@ -120,20 +149,21 @@ add_dependencies(sim slambot_version)
 
 file(GLOB SLAMBOT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/slambot/*.cpp)
 add_executable(slambot ${SLAMBOT_CLI_SOURCES})
-target_link_libraries(slambot PRIVATE sim viz CLI11::CLI11 nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_link_libraries(slambot PRIVATE sim viz CLI11::CLI11 nlohmann_json::nlohmann_json ${SLAMBOT_OPENCV_LIGHT})
 target_include_directories(slambot PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(slambot PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_dependencies(slambot slambot_media)
 
 # The installed CMake package (find_package(slambot)): the libraries as slambot::slam (Eigen
 # only), slambot::sim and what sim needs (render, slam_frontend, viz), the headers under
 # include/slambot with their paths ("slam/geometry/se3.hpp"), and the slambot binary.
 # tools/package/test builds an outside project against an install tree (docs/architecture.md).
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(SLAMBOT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/slambot)
 install(TARGETS slam slam_frontend viz render sim EXPORT slambotTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS slambot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS slambot_media LIBRARY DESTINATION ${SLAMBOT_MEDIA_INSTALL_DIR})
 install(DIRECTORY slam sim render viz DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/slambot
         FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT slambotTargets NAMESPACE slambot:: DESTINATION ${SLAMBOT_CMAKE_DIR})

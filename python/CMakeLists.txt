@@ -14,6 +14,7 @@ foreach(f ${SLAMBOT_PY_FILES})
   list(APPEND SLAMBOT_PY_COPIES ${SLAMBOT_PY_DIR}/${n})
 endforeach()
 add_custom_target(slambot_python ALL DEPENDS ${SLAMBOT_PY_COPIES} _slambot)
+add_dependencies(_slambot slambot_media)
 
 # Installed where Debian's interpreter looks for a prefix's packages (/usr/local/lib/python3.X/dist-packages).
 set(SLAMBOT_PYTHON_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages

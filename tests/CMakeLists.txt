@@ -38,3 +38,5 @@ if(SLAMBOT_PYTHON)
   set_tests_properties(python_bindings python_example_results PROPERTIES
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SLAMBOT_SOURCE=${CMAKE_SOURCE_DIR}")
 endif()
+# The media plugin (render/gl/media_plugin.hpp) is loaded by the verbs that need it and no other.
+add_test(NAME media_plugin_loading COMMAND ${CMAKE_SOURCE_DIR}/tools/check_media_loading $<TARGET_FILE:slambot>)

@@ -1,39 +1,21 @@
+// The PNG writers call the media plugin (render/gl/media_plugin.hpp), which holds OpenCV's
+// imgcodecs, so that a process that writes no image never loads it; media/image_codecs.cpp.
 #include "viz/image_files.hpp"
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <stdexcept>
+#include "render/gl/media_plugin.hpp"
 
 namespace viz {
 
-namespace {
-
-void writePng(const std::string& path, const cv::Mat& image) {
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, image);
-  } catch (const cv::Exception& e) {
-    throw std::runtime_error("cannot write " + path + ": " + e.what());
-  }
-  if (!ok) throw std::runtime_error("cannot write " + path);
-}
-
-}  // namespace
-
 void writeRgbPng(const std::string& path, int width, int height, const std::uint8_t* rgb) {
-  // OpenCV's codecs take B G R.
-  const cv::Mat in(height, width, CV_8UC3, const_cast<std::uint8_t*>(rgb));
-  cv::Mat bgr;
-  cv::cvtColor(in, bgr, cv::COLOR_RGB2BGR);
-  writePng(path, bgr);
+  render::mediaPlugin().writePng(path, width, height, 3, 1, rgb);
 }
 
 void writeGray8Png(const std::string& path, int width, int height, const std::uint8_t* values) {
-  writePng(path, cv::Mat(height, width, CV_8UC1, const_cast<std::uint8_t*>(values)));
+  render::mediaPlugin().writePng(path, width, height, 1, 1, values);
 }
 
 void writeGray16Png(const std::string& path, int width, int height, const std::uint16_t* values) {
-  writePng(path, cv::Mat(height, width, CV_16UC1, const_cast<std::uint16_t*>(values)));
+  render::mediaPlugin().writePng(path, width, height, 1, 2, values);
 }
 
 }  // namespace viz

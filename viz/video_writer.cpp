@@ -4,10 +4,10 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <stdexcept>
 #include <system_error>
+
+#include "render/gl/media_plugin.hpp"
 
 namespace viz {
 namespace fs = std::filesystem;
@@ -28,9 +28,9 @@ void removeQuietly(const std::string& path) {
 
 }  // namespace
 
+// The encoder is OpenCV's, in the media plugin (media/video_io.cpp), loaded on the first video.
 struct VideoWriter::Impl {
-  cv::VideoWriter writer;
-  cv::Mat bgr;  // reused conversion buffer: OpenCV's writers take B G R
+  std::unique_ptr<render::VideoSink> sink;
 };
 
 VideoWriter::VideoWriter(const std::string& path, int width, int height, double fps, int jpeg_quality)
@@ -47,19 +47,18 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
 
   impl_ = std::make_unique<Impl>();
   // The temporary name ends in .avi too: the MJPEG writer refuses any other name.
-  if (!impl_->writer.open(tmp_path_, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
-                          cv::Size(width, height), true)) {
+  impl_->sink = render::mediaPlugin().openVideoWriter(tmp_path_, width, height, fps, jpeg_quality);
+  if (!impl_->sink) {
     impl_.reset();
     removeQuietly(tmp_path_);
     throw std::runtime_error(path + ": cannot open for writing (Motion-JPEG AVI through OpenCV, temporary file " +
                              tmp_path_ + ")");
   }
-  impl_->writer.set(cv::VIDEOWRITER_PROP_QUALITY, jpeg_quality);
 }
 
 VideoWriter::~VideoWriter() {
   if (!impl_) return;
-  impl_->writer.release();
+  impl_->sink->release();
   impl_.reset();
   removeQuietly(tmp_path_);
 }
@@ -69,7 +68,7 @@ VideoWriter::VideoWriter(VideoWriter&&) noexcept = default;
 VideoWriter& VideoWriter::operator=(VideoWriter&& other) noexcept {
   if (this != &other) {
     if (impl_) {  // abandon what this one was writing, as the destructor would
-      impl_->writer.release();
+      impl_->sink->release();
       impl_.reset();
       removeQuietly(tmp_path_);
     }
@@ -90,9 +89,7 @@ void VideoWriter::write(const std::vector<std::uint8_t>& rgb) {
     throw std::invalid_argument(path_ + ": video frame of " + std::to_string(rgb.size()) + " bytes, expected " +
                                 std::to_string(width_) + " x " + std::to_string(height_) + " x 3 = " +
                                 std::to_string(expected));
-  const cv::Mat in(height_, width_, CV_8UC3, const_cast<std::uint8_t*>(rgb.data()));
-  cv::cvtColor(in, impl_->bgr, cv::COLOR_RGB2BGR);
-  impl_->writer.write(impl_->bgr);
+  impl_->sink->write(rgb.data());
   ++frames_;
 }
 
@@ -100,7 +97,7 @@ void VideoWriter::close() {
   if (!impl_) return;
   // release() writes the AVI index and closes the file; OpenCV reports no write errors, so
   // the least check is that a file is there.
-  impl_->writer.release();
+  impl_->sink->release();
   impl_.reset();
   std::error_code ec;
   if (!fs::is_regular_file(tmp_path_, ec) || fs::file_size(tmp_path_, ec) == 0 || ec) {

@@ -20,7 +20,7 @@
 
 namespace render {
 
-class OsMesaContext;
+class GlBackend;  // render/gl/media_plugin.hpp
 
 /// Surface ids of the id pass, one per pixel: 0 background (nothing within the far plane),
 /// 1 the ground plane z = 0, 2 + i the i-th static solid (walls, then obstacles, as
@@ -83,7 +83,8 @@ class GlRenderer {
  public:
   /// An off-screen context of the camera's image size and the static geometry: the ground
   /// and `static_solids` (walls and obstacles; object == -1), with their textures. Throws
-  /// std::runtime_error if OSMesa cannot give the context.
+  /// std::runtime_error if OSMesa cannot give the context or the media plugin that holds
+  /// the OSMesa code cannot be loaded (render/gl/media_plugin.hpp).
   GlRenderer(const slam::Pinhole& camera, const std::vector<Solid>& static_solids,
              const GlRendererOptions& options = {});
   ~GlRenderer();
@@ -105,22 +106,9 @@ class GlRenderer {
   const std::string& glDescription() const;
   const GlRendererOptions& options() const { return options_; }
 
-  struct Mesh;  ///< a triangle list of one surface (defined in the .cpp, used there only)
-
  private:
-  Mesh& objectMesh(const Solid& s);
-  unsigned textureFor(std::uint16_t surface, double s_extent_m, double t_extent_m);
-  void uploadTexture(std::uint16_t surface, const SurfaceTexture& texture);
-  void draw(const Scene& scene, bool id_pass);
-
   GlRendererOptions options_;
-  slam::Pinhole camera_;
-  std::unique_ptr<OsMesaContext> context_;
-  std::vector<Mesh> static_meshes_;           // ground first, then the static solids
-  std::map<int, Mesh> object_meshes_;         // moving object index -> mesh in its solid frame
-  std::map<std::uint16_t, unsigned> textures_;  // surface id -> GL texture name
-  std::vector<std::uint8_t> readback_;        // GL rows, bottom first
-  std::vector<std::uint32_t> depth_readback_;
+  std::unique_ptr<GlBackend> backend_;  // OSMesa's half, in the media plugin (media/gl_backend.cpp)
 };
 
 /// Column-major OpenGL projection matrix taking camera-frame points (x right, y down, z

@@ -9,10 +9,8 @@
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
-#include <opencv2/videoio.hpp>
 #include <stdexcept>
 
 #include "cli_common.hpp"
@@ -20,6 +18,8 @@
 #include "sim/simulate_output.hpp"
 #include "slam/detection/mot_metrics.hpp"
 #include "slam/detection/segmentation_pipeline.hpp"
+#include "viz/image_files.hpp"
+#include "viz/video_reader.hpp"
 #include "viz/video_writer.hpp"
 
 namespace {
@@ -105,13 +105,9 @@ int runSegment(const SegmentArgs& a) {
   std::vector<det::MotRow> truth;
   if (!a.gt.empty()) truth = det::readMotFile(a.gt);  // throws "file:line: ..." (exit 2)
 
-  // FFmpeg only: the other back ends (GStreamer, image sequences) add nothing for files and
-  // print their own failures for a file FFmpeg refuses.
-  cv::VideoCapture cap(a.video, cv::CAP_FFMPEG);
-  if (!cap.isOpened())
-    throw std::invalid_argument(a.video + ": cannot open it as a video (OpenCV with FFmpeg found no decodable stream)");
-  const int declared = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_COUNT));
-  double fps = cap.get(cv::CAP_PROP_FPS);
+  viz::VideoReader cap(a.video);  // OpenCV with FFmpeg, in the media plugin
+  const int declared = cap.declaredFrames();
+  double fps = cap.fps();
   if (!(fps > 0.0)) fps = 10.0;
   po.tracker.frame_dt = 1.0 / fps;
 
@@ -122,19 +118,22 @@ int runSegment(const SegmentArgs& a) {
   cv::Ptr<cv::BackgroundSubtractorMOG2> baseline = cv::createBackgroundSubtractorMOG2();
   std::vector<det::MotRow> det_rows, track_rows;
   std::unique_ptr<viz::VideoWriter> overlay;
+  std::vector<std::uint8_t> frame_bytes;
   cv::Mat frame, input, fg;
   int frames = 0, width = 0, height = 0;
   double seconds = 0.0;
   cli::Progress progress("segment " + a.video + ": frame");
   const int limit = a.max_frames > 0 ? (declared > 0 ? std::min(a.max_frames, declared) : a.max_frames) : declared;
   while (a.max_frames <= 0 || frames < a.max_frames) {
-    if (!cap.read(frame) || frame.empty()) {
+    int frame_w = 0, frame_h = 0;
+    if (!cap.read(&frame_bytes, &frame_w, &frame_h)) {
       if (frames == 0) throw std::invalid_argument(a.video + ": opened, but no frame could be decoded");
       if (declared > 0 && frames < limit)
         throw std::invalid_argument(a.video + ": frame " + std::to_string(frames + 1) + " of " + std::to_string(declared) +
                                     " could not be decoded; nothing written");
       break;
     }
+    frame = cv::Mat(frame_h, frame_w, CV_8UC3, frame_bytes.data());  // B G R, valid until the next read
     if (frames == 0) width = frame.cols, height = frame.rows;
     if (frame.cols != width || frame.rows != height)
       throw std::invalid_argument(a.video + ": frame " + std::to_string(frames + 1) + " is " + std::to_string(frame.cols) +
@@ -178,7 +177,11 @@ int runSegment(const SegmentArgs& a) {
         for (int x = 0; x < png.cols; ++x) png.at<std::uint8_t>(y, x) = r.mask.labels[static_cast<std::size_t>(y) * png.cols + x] ? 255 : 0;
       char name[32];
       std::snprintf(name, sizeof name, "masks/%06d.png", frames);
-      if (!cv::imwrite(staged.file(name), png)) throw sim::OutputError(staged.file(name) + ": PNG write failed");
+      try {
+        viz::writeGray8Png(staged.file(name), png.cols, png.rows, png.ptr<std::uint8_t>(0));
+      } catch (const std::runtime_error& e) {
+        throw sim::OutputError(staged.file(name) + ": PNG write failed (" + e.what() + ")");
+      }
     }
     progress(frames, limit > 0 ? limit : frames);
   }

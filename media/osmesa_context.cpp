@@ -1,4 +1,4 @@
-#include "render/gl/osmesa_context.hpp"
+#include "media/osmesa_context.hpp"
 
 #include <GL/osmesa.h>
 
