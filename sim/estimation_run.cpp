@@ -74,7 +74,23 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
     j["trackers"] = {{"ego_motion", *est.trackers.ego_motion == TrackerConfig::EgoMotion::KnownCamera
                                         ? "known_camera" : "slam_camera"},
                      {"init", scenario.estimator.trackers.init == TrackerConfig::Init::TruthSampled ? "truth_sampled" : "prior"}};
-  j["landmark"] = slam::landmarkKindName(scenario.estimator.monoslam.landmark);
+  j["landmark"] = scenario.estimator.monoslam.particle_depth_init
+                      ? std::string("particle_xyz")
+                      : slam::landmarkKindName(scenario.estimator.monoslam.landmark);
+  if (r.feature_init.valid) {
+    // docs/output-formats.md: started, lost before a first EKF update, particle candidates
+    // given up and converted, and the frames from first sight to the first update.
+    const slam::FeatureInitCounts& c = r.feature_init;
+    j["feature_init"] = {{"started", c.started},
+                         {"lost_in_init", c.lost_in_init},
+                         {"given_up", c.given_up},
+                         {"converted", c.converted},
+                         {"first_updates", c.first_updates},
+                         {"first_update_frames_sum", c.first_update_frames},
+                         {"mean_frames_to_first_update",
+                          c.first_updates > 0 ? nlohmann::json(static_cast<double>(c.first_update_frames) / c.first_updates)
+                                              : nlohmann::json(nullptr)}};
+  }
   j["frames"] = r.frames.size();
   j["frames_estimated"] = r.estimate.size();
   j["diverged"] = r.diverged;

@@ -62,6 +62,8 @@ struct RunResult {
   /// The estimator's windowed NIS test at the end of the run (slam::InnovationHealthReport; not
   /// enabled for an estimator without one): inconsistent runs are scored to the end.
   slam::InnovationHealthReport innovation_health;
+  /// The map filter's feature initialisation counters at the end (summary.json "feature_init").
+  slam::FeatureInitCounts feature_init;
   std::vector<FrameMetrics> frames;
   std::vector<slam::SE3> truth;                         ///< true T_wc per frame
   std::vector<slam::CameraEstimate> estimate;           ///< per frame until divergence

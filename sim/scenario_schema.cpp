@@ -708,8 +708,27 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
                    "expected 'known' (features are associated by their measurement ids: the projection sensor's or the image front end's), got '" + assoc + "'");
   slam::MonoSlamOptions& o = e.monoslam;
   using K = slam::LandmarkKind;
-  r.choice<K>("landmark", o.landmark,
-              {{"inverse_scaling", K::InverseScaling}, {"inverse_depth", K::InverseDepth}, {"xyz", K::Xyz}});
+  std::string landmark_word;
+  // particle_xyz: XYZ map features, started by Davison's delayed particle initialisation.
+  if (r.choice<K>("landmark", o.landmark,
+                  {{"inverse_scaling", K::InverseScaling}, {"inverse_depth", K::InverseDepth}, {"xyz", K::Xyz},
+                   {"particle_xyz", K::Xyz}},
+                  Need::Optional, &landmark_word))
+    o.particle_depth_init = landmark_word == "particle_xyz";
+  if (auto p = r.section("particle")) {
+    slam::ParticleDepthOptions& po = o.particle;
+    p->integer("count", po.particles, 1, Need::Optional, kMaxSmallCount);
+    p->number("min_depth", po.min_depth, above(0));
+    p->number("max_depth", po.max_depth, above(0));
+    p->number("prune_probability", po.prune_probability, exclusive(0, 1));
+    p->number("convert_ratio", po.convert_ratio, above(0));
+    p->integer("max_failed_matches", po.max_failed_matches, 1);
+    p->integer("max_attempts", po.max_attempts, 0);
+    if (!(po.max_depth > po.min_depth))
+      p->diag().error(p->has("max_depth") ? p->get("max_depth").Mark() : p->mark(), p->at("max_depth"),
+                      "expected max_depth > min_depth (" + fmt(po.min_depth) + " m), got " + fmt(po.max_depth) + " m");
+    p->finish();
+  }
   if (auto p = r.section("prior")) {
     p->number("inverse_depth_mean", o.prior.inverse_depth_mean, above(0));
     p->number("inverse_depth_sigma", o.prior.inverse_depth_sigma, above(0));

@@ -47,6 +47,7 @@ void addMapReport(const FrameReport& s, EstimatorFrameReport* r) {
   r->switched = s.switched;
   r->nis = s.nis;
   r->nis_dof = s.nis_dof;
+  r->init = s.init;
 }
 
 void addTrackerReport(const TrackerBankReport& b, EstimatorFrameReport* r) {

@@ -35,6 +35,7 @@ struct EstimatorFrameReport {
   int landmarks = 0, added = 0, deleted = 0, switched = 0;
   double nis = 0.0;  ///< joint NIS of the fused measurements
   int nis_dof = 0;   ///< its degrees of freedom (0: nothing fused)
+  FeatureInitCounts init;  ///< the map filter's feature initialisation, cumulative (valid: it counts)
   // Moving-feature trackers (TrackerBankReport).
   int trackers = 0, tracker_created = 0, tracker_deleted = 0, tracker_updated = 0, tracker_gated = 0;
   // Classification (MonoSlamBotReport).

@@ -18,7 +18,9 @@ int kindTag(LandmarkKind k) { return static_cast<int>(k); }
 }  // namespace
 
 MonoSlam::MonoSlam(const Pinhole& camera, const MonoSlamOptions& options, const InitialCamera& init)
-    : cam_(camera), options_(options), state_(13 + 4 * options.max_landmarks + 8), t_(init.t0), innovation_health_(options.health) {
+    : cam_(camera), options_(options), state_(13 + 4 * options.max_landmarks + 8), t_(init.t0), innovation_health_(options.health),
+      candidates_(options.particle) {
+  init_counts_.valid = true;
   Vec13 x;
   x.segment<3>(CameraStateIndex::r) = init.T_wc.t;
   x.segment<4>(CameraStateIndex::q) = rotationToQuat(init.T_wc.R);
@@ -87,6 +89,7 @@ bool MonoSlam::checkHealthy(int frame) {
 void MonoSlam::update(const Frame& frame) {
   report_ = FrameReport{};
   report_.frame = frame.index;
+  report_.init = init_counts_;
   ++frames_;
   if (diverged()) return;
 
@@ -139,8 +142,16 @@ void MonoSlam::update(const Frame& frame) {
   report_.nis = ur.nis;
   report_.nis_dof = ur.nis_dof;
   innovation_health_.addFrame(frame.index, ur.nis, ur.nis_dof, report_.measured, report_.gated);
-  for (std::size_t i = 0; i < z_ids.size(); ++i)
-    if (ur.accepted_flags[i]) ++features_[z_ids[i]].matched;
+  for (std::size_t i = 0; i < z_ids.size(); ++i) {
+    if (!ur.accepted_flags[i]) continue;
+    MapFeature& f = features_[z_ids[i]];
+    ++f.matched;
+    if (!f.updated && !f.known) {
+      f.updated = true;
+      ++init_counts_.first_updates;
+      init_counts_.first_update_frames += frame.index - f.first_seen;
+    }
+  }
   if (options_.consistency_window > 0) {
     const std::size_t w = static_cast<std::size_t>(options_.consistency_window);
     const bool mean = options_.consistency_statistic == MonoSlamOptions::ConsistencyStatistic::MeanInnovation;
@@ -162,6 +173,7 @@ void MonoSlam::update(const Frame& frame) {
   if (!checkHealthy(frame.index)) return;
 
   switchLinearFeatures();
+  if (options_.particle_depth_init) updateCandidates(frame.index, by_id, &occupied);
 
   // Delete features that keep failing to match (Davison 2007: fewer than half of the
   // predicted matches after a trial period). Known-target points stay.
@@ -170,6 +182,7 @@ void MonoSlam::update(const Frame& frame) {
     if (!f.known && !f.suspended && f.predicted >= options_.judge_after &&
         f.matched < options_.min_match_ratio * f.predicted) {
       state_.removeBlock(f.block);
+      if (!f.updated) ++init_counts_.lost_in_init;
       retired_.insert(it->first);
       it = features_.erase(it);
       ++report_.deleted;
@@ -185,7 +198,29 @@ void MonoSlam::update(const Frame& frame) {
     initialiseFeatures(frame, occupied);
   }
   report_.landmarks = static_cast<int>(features_.size());
+  report_.candidates = candidates_.size();
+  report_.init = init_counts_;
   checkHealthy(frame.index);
+}
+
+void MonoSlam::updateCandidates(int frame, const std::map<int, const FeatureMeasurement*>& by_id,
+                                std::vector<Eigen::Vector2d>* occupied) {
+  const ParticleCandidates::Outcome o =
+      candidates_.update(state_, camera_block_, cam_, cameraPoseQ(), by_id, chiSquare2Quantile(options_.gate_probability),
+                         options_.image_margin_px, kindTag(LandmarkKind::Xyz));
+  for (const ParticleCandidates::Converted& c : o.converted) {
+    MapFeature f;
+    f.block = c.block;
+    f.kind = LandmarkKind::Xyz;
+    f.first_frame = frame;
+    f.first_seen = c.first_frame;
+    features_[c.id] = f;
+  }
+  init_counts_.converted += static_cast<int>(o.converted.size());
+  init_counts_.given_up += static_cast<int>(o.given_up.size());
+  init_counts_.lost_in_init += static_cast<int>(o.given_up.size());
+  for (int id : o.given_up) retired_.insert(id);
+  occupied->insert(occupied->end(), o.occupied.begin(), o.occupied.end());
 }
 
 std::vector<MeasurementPrediction> MonoSlam::predictMeasurements(double pixel_sigma) const {
@@ -328,7 +363,7 @@ void MonoSlam::initialiseFeatures(const Frame& frame, const std::vector<Eigen::V
   std::vector<const FeatureMeasurement*> pick(taken.size(), nullptr);
   std::vector<double> best(taken.size(), INFINITY);
   for (const FeatureMeasurement& m : frame.features) {
-    if (features_.count(m.id) || retired_.count(m.id)) continue;
+    if (features_.count(m.id) || retired_.count(m.id) || candidates_.has(m.id)) continue;
     if (!inImage(cam_, m.uv, options_.image_margin_px)) continue;
     const int cell = cellOf(m.uv);
     if (taken[static_cast<std::size_t>(cell)]) continue;
@@ -345,15 +380,23 @@ void MonoSlam::initialiseFeatures(const Frame& frame, const std::vector<Eigen::V
   int added = 0;
   for (const FeatureMeasurement* m : pick) {
     if (!m) continue;
-    if (added >= options_.max_new_per_frame || static_cast<int>(features_.size()) >= options_.max_landmarks) break;
+    if (added >= options_.max_new_per_frame ||
+        static_cast<int>(features_.size()) + candidates_.size() >= options_.max_landmarks)
+      break;
+    ++init_counts_.started;
+    ++added;
+    if (options_.particle_depth_init) {
+      candidates_.add(state_, camera_block_, cam_, T, m->id, m->uv, m->sigma, frame.index);
+      continue;
+    }
     const LandmarkInit init = model.initialize(cam_, T, m->uv, m->sigma, options_.prior);
     MapFeature f;
     f.kind = kind;
     f.first_frame = frame.index;
+    f.first_seen = frame.index;
     f.block = state_.addBlockFrom(kindTag(f.kind), init.x, {{camera_block_, 0, init.J_x_cam}},
                                   init.J_x_noise * init.noise_cov * init.J_x_noise.transpose());
     features_[m->id] = f;
-    ++added;
   }
   report_.added = added;
 }

@@ -19,12 +19,18 @@
 #include "slam/geometry/se3.hpp"
 #include "slam/landmarks/landmark_model.hpp"
 #include "slam/monoslam/constant_velocity.hpp"
+#include "slam/monoslam/particle_candidates.hpp"
 
 namespace slam {
 
 struct MonoSlamOptions {
   LandmarkKind landmark = LandmarkKind::InverseScaling;  ///< parametrization of new features
   LandmarkPrior prior;                  ///< initialisation prior along the ray
+  /// Davison's delayed initialisation (`landmark: particle_xyz`): a new feature is a ray with
+  /// depth particles (ParticleCandidates) until its depth is known well enough, then an XYZ
+  /// point; `landmark` is then Xyz. false: undelayed, from one pixel with `prior`.
+  bool particle_depth_init = false;
+  ParticleDepthOptions particle;        ///< the delayed initialisation's settings
   ConstantVelocityNoise process;        ///< camera acceleration noise
   double gate_probability = 0.999;      ///< individual-compatibility gate (chi-square, 2 dof)
   int max_landmarks = 100;              ///< map size cap (known target points included)
@@ -102,6 +108,8 @@ struct FrameReport {
   double nis = 0.0;           ///< joint NIS of the fused batch
   int nis_dof = 0;
   int landmarks = 0;          ///< features in the map after the frame
+  int candidates = 0;         ///< particle candidates (rays) after the frame
+  FeatureInitCounts init;     ///< cumulative since the start of the run
   /// Map features whose last consistency_window innovations are jointly inconsistent
   /// (MonoSlamOptions::consistency_window); the filter keeps them, the caller decides.
   std::vector<int> inconsistent;
@@ -178,6 +186,8 @@ class MonoSlam {
   std::vector<LandmarkEstimate> landmarks() const;
   const FrameReport& report() const { return report_; }
   const EkfState& state() const { return state_; }
+  /// The partially initialised features (options().particle_depth_init).
+  const ParticleCandidates& candidates() const { return candidates_; }
   const MonoSlamOptions& options() const { return options_; }
 
   /// A numerical failure stops the filter; the run reports it.
@@ -194,6 +204,8 @@ class MonoSlam {
     int predicted = 0;
     int matched = 0;
     int first_frame = 0;
+    int first_seen = 0;     // frame whose pixel started it (a candidate's ray, or its undelayed initialisation)
+    bool updated = false;   // has had an accepted EKF update
     bool suspended = false;
     std::vector<Eigen::Vector2d> recent_z;  // consistency watch: last whitened innovations, oldest first
   };
@@ -204,6 +216,10 @@ class MonoSlam {
   void normaliseQuaternion();
   void switchLinearFeatures();
   void initialiseFeatures(const Frame& frame, const std::vector<Eigen::Vector2d>& occupied);
+  /// Delayed initialisation's frame (after the map update): reweight, convert, give up; the
+  /// remaining candidates' pixels are added to `occupied`.
+  void updateCandidates(int frame, const std::map<int, const FeatureMeasurement*>& by_id,
+                        std::vector<Eigen::Vector2d>* occupied);
   bool checkHealthy(int frame);
 
   Pinhole cam_;
@@ -219,6 +235,8 @@ class MonoSlam {
   InnovationHealthMonitor innovation_health_;
   std::string divergence_;
   int frames_ = 0;
+  ParticleCandidates candidates_;
+  FeatureInitCounts init_counts_;
 };
 
 }  // namespace slam
