@@ -195,7 +195,7 @@ namespace {
 // six known points near the image corners that pin the camera. Measurements are exact.
 struct CollapseScene {
   Pinhole cam;
-  double v = 0.1, d = 4.5;
+  double v = 0.02, d = 1.5;
   SE3 pose(double t) const {
     SE3 T;
     T.R << 1, 0, 0, 0, 0, 1, 0, -1, 0;
@@ -220,23 +220,35 @@ struct CollapseScene {
 }  // namespace
 
 TEST_CASE("particle depth collapses onto the true depth within the frames the parallax allows", "[particle][monoslam][unit]") {
-  // Frame bound. The candidate's ray comes from frame 0; at frame j the baseline is b_j = v j dt,
-  // perpendicular to the ray, so hypothesis lambda is seen f b_j (1/lambda - 1/d) px from the
-  // truth. Each frame's innovation covariance is about 2 sigma^2 (the pixel's sigma^2, plus
-  // sigma^2 from the ray's own direction uncertainty, which projects to the same sigma at any
-  // depth; the camera's is negligible here). The weights after k frames are then a Gaussian in
-  // inverse depth with sd  s_rho = sqrt(2) sigma / (f v dt sqrt(sum_j j^2)),  and to first order
-  // sd(lambda) / d = s_rho d. Conversion (sd/d < 0.3) needs
-  //   sqrt(sum_{j=1..k} j^2) > sqrt(2) sigma d / (0.3 f v dt),
-  // k* frames; with f = 500 px, v = 0.1 m/s, dt = 1/30 s, d = 4.5 m, sigma = 1 px, k* = 8.
-  // The first-order sd ignores the skew of the distribution in depth, so conversion is allowed
-  // from k* - 1 to k* + 1; earlier would mean the likelihood is too sharp, later too flat.
+  // Frame bound, from the geometry. The candidate's ray comes from frame 0; at frame j the
+  // baseline is b_j = v j dt, perpendicular to the ray, so hypothesis lambda is seen
+  // f b_j (1/lambda - 1/d) px from the truth. Each frame's innovation covariance is about
+  // 2 sigma^2 I: the pixel's sigma^2, plus sigma^2 from the ray's own direction uncertainty,
+  // which projects to the same sigma at every depth (the camera's is negligible here). The
+  // weights after k frames are then a Gaussian in inverse depth rho,
+  //   N(rho; 1/d, s_k^2),   s_k = sqrt(2) sigma / (f v dt sqrt(sum_{j<=k} j^2)),
+  // times the uniform prior in depth over [0.5, 5] m (density 1/rho^2 in rho, on
+  // [0.2, 2] 1/m). The bound is the first k at which that continuous density, mapped to depth,
+  // has sd / mean < 0.3, computed here by quadrature; the filter's 100 cells, pruning and
+  // camera noise may move the conversion by one frame. (To first order, sd/d = s_k d, the bound
+  // would be 11 frames; the skew of 1/rho and the far prior make it later.)
   const CollapseScene s;
   const double dt = 1.0 / 30.0, sigma = 1.0, ratio = 0.3;
-  int kstar = 0;
-  for (double sum_j2 = 0.0; std::sqrt(sum_j2) <= std::sqrt(2.0) * sigma * s.d / (ratio * s.cam.fx * s.v * dt);)
-    ++kstar, sum_j2 += static_cast<double>(kstar) * kstar;
-  REQUIRE(kstar == 8);
+  int kbound = 0;
+  double sum_j2 = 0.0;
+  for (int k = 1; k <= 60 && kbound == 0; ++k) {
+    sum_j2 += static_cast<double>(k) * k;
+    const double sk = std::sqrt(2.0) * sigma / (s.cam.fx * s.v * dt * std::sqrt(sum_j2));
+    double w = 0.0, m1 = 0.0, m2 = 0.0;
+    for (int i = 0; i <= 40000; ++i) {
+      const double rho = 0.2 + 1.8 * i / 40000.0, lambda = 1.0 / rho;
+      const double p = std::exp(-0.5 * std::pow((rho - 1.0 / s.d) / sk, 2)) / (rho * rho);
+      w += p, m1 += p * lambda, m2 += p * lambda * lambda;
+    }
+    const double mean = m1 / w, sd = std::sqrt(std::max(m2 / w - mean * mean, 0.0));
+    if (sd / mean < ratio) kbound = k;
+  }
+  REQUIRE(kbound == 14);
 
   MonoSlamOptions o;
   o.landmark = LandmarkKind::Xyz;
@@ -277,10 +289,10 @@ TEST_CASE("particle depth collapses onto the true depth within the frames the pa
     CHECK(c->particles.depths().front() - 0.5 * c->particles.spacing() <= s.d);
     CHECK(c->particles.depths().back() + 0.5 * c->particles.spacing() >= s.d);
   }
-  INFO("converted at frame " << converted_at << ", bound k* = " << kstar);
-  CHECK(converted_at >= kstar - 1);
-  CHECK(converted_at <= kstar + 1);
-  // The XYZ point: on the true depth within its own uncertainty, with sd/d just below 0.3.
+  INFO("converted at frame " << converted_at << ", bound " << kbound);
+  CHECK(converted_at >= kbound - 1);
+  CHECK(converted_at <= kbound + 1);
+  // The XYZ point: on the true depth within its own uncertainty, with sd/depth just below 0.3.
   LandmarkEstimate e;
   for (const LandmarkEstimate& l : f.landmarks())
     if (l.id == 7) e = l;
@@ -289,8 +301,22 @@ TEST_CASE("particle depth collapses onto the true depth within the frames the pa
   const double nees = err.dot(e.P_p.ldlt().solve(err));
   CHECK(nees < 11.34);  // chi-square(3) at 0.99
   const double sd_y = std::sqrt(e.P_p(1, 1));  // the depth direction is world y
-  CHECK(sd_y < ratio * s.d);
-  CHECK(sd_y > 0.5 * ratio * s.d);
+  // p_w.y() is the converted mean depth (the ray runs along world y from y = 0); the ray's
+  // own uncertainty adds a little to the depth term.
+  CHECK(sd_y < 1.01 * ratio * e.p_w.y());
+  CHECK(sd_y > 0.5 * ratio * e.p_w.y());
+  // From then on an XYZ feature: 60 more frames of exact measurements shrink its depth
+  // uncertainty and it stays consistent with the truth.
+  for (int k = converted_at + 1; k <= converted_at + 60; ++k) {
+    f.predict(k * dt);
+    f.update(s.measure(k, k * dt));
+    REQUIRE_FALSE(f.diverged());
+  }
+  for (const LandmarkEstimate& l : f.landmarks())
+    if (l.id == 7) e = l;
+  const Eigen::Vector3d err2 = e.p_w - s.feature();
+  CHECK(err2.dot(e.P_p.ldlt().solve(err2)) < 11.34);
+  CHECK(std::sqrt(e.P_p(1, 1)) < 0.5 * sd_y);
   CHECK(f.report().init.started == 1);
   CHECK(f.report().init.converted == 1);
   CHECK(f.report().init.given_up == 0);

@@ -4,6 +4,9 @@
 // from a log-log fit. The series uses the 4-parameter world form, the size of a map whose
 // features have been converted (the steady state); the rows marked anchored keep every
 // feature in its 7-parameter anchored form (a map of young features, the worst case).
+// BM_RoomStatic: the whole filter (predict, update, feature management) over the first 5 s of
+// scenarios/room_static.yaml (run 0's measurements, simulated once), per way of initialising
+// features, as a ratio to the default anchored inverse scaling measured in the same run.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Dense>
@@ -12,6 +15,9 @@
 #include <cstdio>
 #include <map>
 
+#include "sim/estimator_factory.hpp"
+#include "sim/scenario_loader.hpp"
+#include "sim/simulated_run.hpp"
 #include "slam/monoslam/monoslam.hpp"
 
 namespace {
@@ -92,6 +98,66 @@ void BM_MonoSlamFrame(benchmark::State& state) {
   state.counters["anchored"] = anchored;
 }
 
+// The room_static run the scenario benchmark replays: measurements of every frame of 5 s,
+// the first true camera, the target's true points, the scenario's filter options.
+struct RoomRun {
+  sim::Scenario scenario;
+  std::vector<slam::Frame> frames;
+  sim::CameraState start;
+  std::vector<Eigen::Vector3d> target;
+};
+
+const RoomRun& roomRun() {
+  static const RoomRun r = [] {
+    RoomRun out;
+    sim::LoadResult lr =
+        sim::loadScenarioFile(std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/room_static.yaml", {"duration=5"});
+    if (!lr.ok()) std::abort();
+    out.scenario = *lr.scenario;
+    sim::SimulatedRun run(out.scenario, 0);
+    out.start = run.camera();
+    for (int i = 0; i < run.ids().targets; ++i) out.target.push_back(run.staticPoint(i));
+    out.frames.push_back(run.measurements());
+    while (!run.done()) {
+      run.next();
+      out.frames.push_back(run.measurements());
+    }
+    return out;
+  }();
+  return r;
+}
+
+// 0 anchored inverse scaling (the baseline), 1 inverse scaling world form, 2 inverse depth,
+// 3 undelayed XYZ, 4 particle XYZ.
+void BM_RoomStatic(benchmark::State& state) {
+  const RoomRun& rr = roomRun();
+  const int variant = static_cast<int>(state.range(0));
+  slam::MonoSlamOptions o = sim::resolveEstimatorConfig(rr.scenario.estimator).monoslam;
+  const slam::LandmarkKind kinds[] = {slam::LandmarkKind::InverseScaling, slam::LandmarkKind::InverseScaling,
+                                      slam::LandmarkKind::InverseDepth, slam::LandmarkKind::Xyz,
+                                      slam::LandmarkKind::Xyz};
+  o.landmark = kinds[variant];
+  o.anchor_inverse_scaling = variant == 0;
+  o.particle_depth_init = variant == 4;
+  slam::MonoSlam::InitialCamera ic;
+  ic.t0 = rr.start.t;
+  ic.T_wc = rr.start.T_wc;
+  ic.v_w = rr.start.v_w;
+  ic.omega_c = rr.start.omega_c;
+  for (auto _ : state) {
+    slam::MonoSlam f(rr.scenario.camera.intrinsics, o, ic);
+    for (std::size_t i = 0; i < rr.target.size(); ++i)
+      f.addKnownLandmark(static_cast<int>(i), rr.target[i], 1e-6 * Eigen::Matrix3d::Identity());
+    for (const slam::Frame& fr : rr.frames) {
+      f.predict(fr.t);
+      f.update(fr);
+    }
+    benchmark::DoNotOptimize(f.report().landmarks);
+  }
+  state.counters["room_variant"] = variant;
+  state.counters["frames"] = static_cast<double>(rr.frames.size());
+}
+
 // Console output plus the ratio of each frame time to its dense product and the growth
 // exponent of frame time against map size (least squares on log-log).
 class FitReporter : public benchmark::ConsoleReporter {
@@ -101,6 +167,10 @@ class FitReporter : public benchmark::ConsoleReporter {
     for (const Run& r : runs) {
       if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
       const double seconds = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
+      if (r.counters.count("room_variant")) {
+        room_.push_back({static_cast<int>(r.counters.at("room_variant")), seconds / r.counters.at("frames")});
+        continue;
+      }
       rows_.push_back({r.counters.at("features"), r.counters.at("observed"), r.counters.at("state_dim"),
                        seconds * 1e9, r.counters.at("dense_product_us") * 1e3, r.counters.at("anchored") != 0});
     }
@@ -121,6 +191,14 @@ class FitReporter : public benchmark::ConsoleReporter {
     if (m >= 2)
       std::printf("growth exponent of frame time in the state size (log-log fit): %.2f\n",
                   (m * sxy - sx * sy) / (m * sxx - sx * sx));
+    static const char* names[] = {"inverse scaling, anchored (baseline)", "inverse scaling, world form",
+                                  "inverse depth", "xyz (undelayed)", "particle xyz (delayed)"};
+    double base = 0.0;
+    for (const auto& [v, s] : room_)
+      if (v == 0) base = s;
+    if (!room_.empty()) std::printf("\nroom_static, 5 s, run 0: filter time per frame\n");
+    for (const auto& [v, s] : room_)
+      std::printf("%-40s %10.1f us %8.2f\n", names[v], s * 1e6, base > 0 ? s / base : NAN);
   }
 
  private:
@@ -129,6 +207,7 @@ class FitReporter : public benchmark::ConsoleReporter {
     bool anchored;
   };
   std::vector<Row> rows_;
+  std::vector<std::pair<int, double>> room_;  // (variant, seconds per frame)
 };
 
 }  // namespace
@@ -139,6 +218,7 @@ BENCHMARK(BM_MonoSlamFrame)
     ->Args({25, 30, 0})->Args({50, 30, 0})->Args({100, 30, 0})->Args({200, 30, 0})->Args({400, 30, 0})
     ->Args({50, 10, 0})->Args({50, 10, 1})->Args({100, 30, 1})
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RoomStatic)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
