@@ -165,13 +165,13 @@ TEST_CASE("DepthParticles: uniform start, reweighting in logs, pruning below p /
   double sum = 0.0;
   for (double p : d.probabilities()) sum += p;
   CHECK(sum == Approx(1.0).epsilon(1e-12));
-  // Survivors: probability at least 0.05 / 100 of the normalised Gaussian over the 0.045 m grid,
-  // i.e. density >= 0.05 / 100 / 0.045 -> |x - 2| < 0.2 sqrt(2 ln(0.0443 / (0.05/100/0.045 * ...)))
-  // computed here directly from the same normalisation.
+  // Survivors: the hypotheses whose normalised Gaussian weight over the grid is at least
+  // 0.05 / 100, counted here independently of the class.
+  const DepthParticles fresh(o);
   double z = 0.0;
-  for (double x : DepthParticles(o).depths()) z += std::exp(-0.5 * (x - 2.0) * (x - 2.0) / 0.04);
+  for (double x : fresh.depths()) z += std::exp(-0.5 * (x - 2.0) * (x - 2.0) / 0.04);
   int expected = 0;
-  for (double x : DepthParticles(o).depths())
+  for (double x : fresh.depths())
     if (std::exp(-0.5 * (x - 2.0) * (x - 2.0) / 0.04) / z >= 0.05 / 100.0) ++expected;
   CHECK(d.size() == expected);
   CHECK(d.size() < 100);
@@ -354,4 +354,73 @@ TEST_CASE("a candidate that is not matched is given up after max_failed_matches 
   CHECK(f.retired(7));
   CHECK(f.report().init.given_up == 1);
   CHECK(f.report().init.lost_in_init == 1);
+}
+
+TEST_CASE("ParticleCandidates: the ray block's covariance at creation and the XYZ block's at conversion", "[particle][unit]") {
+  // A 13-state camera block with a full covariance; the candidate's block must be
+  // P_yy = J_cam P_cc J_cam^T + sigma^2 J_uv J_uv^T, P_yc = J_cam P_c(r,q); after conversion
+  // P_pp = J_p_y P_yy J_p_y^T + var h h^T and P_pc = J_p_y P_yc, with J_p_y = [I, mean I].
+  const Pinhole cam;
+  EkfState state(64);
+  Eigen::Matrix<double, 13, 1> x = Eigen::Matrix<double, 13, 1>::Zero();
+  x.segment<3>(0) = Vec3(0.2, -0.1, 1.5);
+  x.segment<4>(3) = lookingAlongX(Vec3(0.02, -0.03, 0.05));
+  Eigen::Matrix<double, 13, 13> A;
+  for (int i = 0; i < 13; ++i)
+    for (int j = 0; j < 13; ++j) A(i, j) = 1e-3 * std::sin(1.0 + i * 13 + j * 7);
+  const Eigen::MatrixXd Pc = A * A.transpose() + 1e-6 * Eigen::MatrixXd::Identity(13, 13);
+  const BlockId camera = state.addBlock(-1, x, Pc);
+  CameraPoseQ T;
+  T.r_wc = x.segment<3>(0);
+  T.q_wc = x.segment<4>(3);
+  ParticleDepthOptions o;
+  o.convert_ratio = 10.0;  // convert at the first matched frame
+  ParticleCandidates c(o);
+  const Vec2 uv(250.0, 300.0);
+  const double sigma = 1.5;
+  c.add(state, camera, cam, T, 7, uv, sigma, 0);
+  REQUIRE(c.has(7));
+  const BlockId ray_block = c.find(7)->block;
+  Eigen::Matrix<double, 6, 7> J_cam;
+  Eigen::Matrix<double, 6, 2> J_uv;
+  const Ray6 ray = viewingRay(cam, T, uv, &J_cam, &J_uv);
+  const int co = state.block(camera).offset, ro = state.block(ray_block).offset;
+  const Eigen::MatrixXd Pyy = state.P().block(ro, ro, 6, 6), Pyc = state.P().block(ro, co, 6, 13);
+  CHECK_MATRIX_NEAR(Pyy, J_cam * Pc.topLeftCorner(7, 7) * J_cam.transpose() + sigma * sigma * J_uv * J_uv.transpose(), 1e-15);
+  CHECK_MATRIX_NEAR(Pyc, J_cam * Pc.topRows(7), 1e-15);
+
+  // A second camera 10 cm to the side sees the point at 2 m along the ray.
+  CameraPoseQ T2 = T;
+  T2.r_wc += 0.1 * quatToRotation(T.q_wc).col(0);
+  FeatureMeasurement m{7, Vec2::Zero(), sigma};
+  LandmarkPrediction pr;
+  REQUIRE(predictRayHypothesis(cam, T2, ray, 2.0, &pr));
+  m.uv = pr.uv;
+  const std::map<int, const FeatureMeasurement*> by_id{{7, &m}};
+  // The reweighting the candidate will do, computed here to know the converted mean and variance.
+  DepthParticles expected(o);
+  std::vector<double> l;
+  for (double lambda : expected.depths()) {
+    LandmarkPrediction p;
+    predictRayHypothesis(cam, T2, ray, lambda, &p);
+    const Eigen::Matrix2d S = blockInnovationCovariance(state, camera, ray_block, p, sigma);
+    const Eigen::Vector2d nu = m.uv - p.uv;
+    l.push_back(-0.5 * nu.dot(S.ldlt().solve(nu)) - 0.5 * std::log(S.determinant()));
+  }
+  REQUIRE(expected.reweight(l));
+  const ParticleCandidates::Outcome out = c.update(state, camera, cam, T2, by_id, 13.8, 5.0, 2);
+  REQUIRE(out.converted.size() == 1);
+  CHECK_FALSE(c.has(7));
+  const BlockId pb = out.converted[0].block;
+  REQUIRE(state.block(pb).size == 3);
+  const double mean = expected.mean(), var = expected.variance();
+  Eigen::Matrix<double, 3, 6> J;
+  Eigen::Matrix3d Q;
+  const Eigen::Vector3d p = rayToXyz(ray, mean, var, &J, &Q);
+  const int po = state.block(pb).offset, co2 = state.block(camera).offset;
+  CHECK_MATRIX_NEAR(Eigen::VectorXd(state.segment(pb)), p, 1e-12);
+  CHECK_MATRIX_NEAR(state.P().block(po, po, 3, 3), J * Pyy * J.transpose() + Q, 1e-12);
+  CHECK_MATRIX_NEAR(state.P().block(po, co2, 3, 13), J * Pyc, 1e-14);
+  // The camera block is untouched: a candidate's measurement never updates the EKF.
+  CHECK_MATRIX_NEAR(state.P().block(co2, co2, 13, 13), Pc, 0.0);
 }
