@@ -115,11 +115,12 @@ const RoomRun& roomRun() {
     if (!lr.ok()) std::abort();
     out.scenario = *lr.scenario;
     sim::SimulatedRun run(out.scenario, 0);
-    out.start = run.camera();
-    for (int i = 0; i < run.ids().targets; ++i) out.target.push_back(run.staticPoint(i));
-    out.frames.push_back(run.measurements());
     while (!run.done()) {
-      run.next();
+      run.next();  // the first call gives frame 0
+      if (out.frames.empty()) {
+        out.start = run.camera();
+        for (int i = 0; i < run.ids().targets; ++i) out.target.push_back(run.staticPoint(i));
+      }
       out.frames.push_back(run.measurements());
     }
     return out;
@@ -168,7 +169,9 @@ class FitReporter : public benchmark::ConsoleReporter {
       if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
       const double seconds = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
       if (r.counters.count("room_variant")) {
-        room_.push_back({static_cast<int>(r.counters.at("room_variant")), seconds / r.counters.at("frames")});
+        // CPU time: the 2-core machine is shared, and a frame of this filter is single-threaded.
+        const double cpu = r.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
+        room_.push_back({static_cast<int>(r.counters.at("room_variant")), cpu / r.counters.at("frames")});
         continue;
       }
       rows_.push_back({r.counters.at("features"), r.counters.at("observed"), r.counters.at("state_dim"),
@@ -196,7 +199,7 @@ class FitReporter : public benchmark::ConsoleReporter {
     double base = 0.0;
     for (const auto& [v, s] : room_)
       if (v == 0) base = s;
-    if (!room_.empty()) std::printf("\nroom_static, 5 s, run 0: filter time per frame\n");
+    if (!room_.empty()) std::printf("\nroom_static, 5 s, run 0: filter CPU time per frame, ratio to anchored\n");
     for (const auto& [v, s] : room_)
       std::printf("%-40s %10.1f us %8.2f\n", names[v], s * 1e6, base > 0 ? s / base : NAN);
   }
