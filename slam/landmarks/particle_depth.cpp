@@ -51,7 +51,8 @@ bool predictRayHypothesis(const Pinhole& cam, const CameraPoseQ& T, const Ray6& 
   Eigen::Matrix<double, 3, 6> J_p_ray;
   const Eigen::VectorXd p = rayPoint(ray, lambda, &J_p_ray);
   const bool front = xyz.predict(cam, T, p, out);
-  if (out->J_uv_x.size() == 6) out->J_uv_x = Eigen::MatrixXd(out->J_uv_x * J_p_ray);
+  // J_uv_x is w.r.t. the point (2 x 3) when the projection set it; chain it to the ray.
+  if (out->J_uv_x.cols() == 3) out->J_uv_x = Eigen::MatrixXd(out->J_uv_x * J_p_ray);
   return front;
 }
 
