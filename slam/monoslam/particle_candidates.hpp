@@ -23,7 +23,7 @@ namespace slam {
 struct FeatureInitCounts {
   bool valid = false;       ///< set by a filter that counts (MonoSLAM)
   int started = 0;          ///< features started: particle candidates, or undelayed map features
-  int lost_in_init = 0;     ///< started features removed before their first EKF update
+  int lost_in_init = 0;     ///< started features given up or deleted (failed matches) before their first EKF update
   int given_up = 0;         ///< particle candidates given up (failed matches, attempts, no hypothesis left)
   int converted = 0;        ///< particle candidates converted to XYZ map features
   int first_updates = 0;    ///< features that reached a first accepted EKF update
