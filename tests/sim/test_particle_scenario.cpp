@@ -1,13 +1,19 @@
 // `estimator.landmark: particle_xyz` and `estimator.particle` in a scenario: the keys reach
 // MonoSlamOptions, bad values are refused with the field path, another landmark given later
-// turns the delayed initialisation off, and a run reports its feature_init counters in
-// summary.json (docs/scenario-format.md, docs/output-formats.md).
+// turns the delayed initialisation off, a run reports its feature_init counters in
+// summary.json (docs/scenario-format.md, docs/output-formats.md), and a batch gives the same
+// bytes with one and two worker threads.
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "sim/estimation_run.hpp"
+#include "sim/montecarlo.hpp"
 #include "sim/scenario_loader.hpp"
+#include "tests/support/files.hpp"
 
 namespace {
 
@@ -103,4 +109,29 @@ TEST_CASE("a particle_xyz run reports its feature initialisation in summary.json
   CHECK(u.feature_init.first_updates > 0);
   CHECK(u.feature_init.first_update_frames >= u.feature_init.first_updates);
   CHECK(sim::runSummary(*ld.scenario, u)["landmark"] == "inverse_scaling");
+}
+
+TEST_CASE("a particle_xyz batch with 1 and with 2 worker threads gives the same bytes", "[scenario][particle][montecarlo]") {
+  namespace fs = std::filesystem;
+  const sim::LoadResult lr = roomStatic({"duration=2", "estimator.landmark=particle_xyz"});
+  REQUIRE(lr.ok());
+  const fs::path base = fs::temp_directory_path() / ("slambot_particle_jobs_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  for (int jobs : {1, 2}) {
+    sim::BatchOptions o;
+    o.out = (base / std::to_string(jobs)).string();
+    o.runs = 4;
+    o.jobs = jobs;
+    o.overrides = {"duration=2", "estimator.landmark=particle_xyz"};
+    CHECK(sim::runBatch(*lr.scenario, o).ran == 4);
+  }
+  for (const char* f : {"anees.csv", "mc_summary.json"}) CHECK(slambot_test::slurp(base / "1" / f) == slambot_test::slurp(base / "2" / f));
+  for (int r = 0; r < 4; ++r) {
+    const fs::path run = fs::path("runs") / sim::runFolderName(r);
+    for (const char* f : {"metrics.csv", "summary.json", "landmarks.csv", "est_cam.tum"}) {
+      INFO(run.string() << "/" << f);
+      CHECK(slambot_test::slurp(base / "1" / run / f) == slambot_test::slurp(base / "2" / run / f));
+    }
+  }
+  fs::remove_all(base);
 }
