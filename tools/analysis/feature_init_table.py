@@ -5,9 +5,9 @@ initialisation") from `slambot mc` output folders.
   tools/analysis/feature_init_table.py LABEL=FOLDER [LABEL=FOLDER ...]
 
 Per folder: the batch's pose ANEES and fraction of frames in its 95% band (mc_summary.json),
-position and orientation RMSE, runs diverged, and from every run's summary.json the
-"feature_init" counters summed over the runs: features started, lost before a first EKF update
-(share of started), particle candidates converted, and the mean frames from the pixel that
+position and orientation RMSE, pooled landmark ANEES, runs diverged, and from every run's
+summary.json the "feature_init" counters summed over the runs: features started, lost before a
+first EKF update (share of started), particle candidates converted, and the mean frames from the pixel that
 started a feature to its first accepted update. Prints one markdown row per folder.
 """
 import glob
@@ -45,7 +45,7 @@ def row(label, folder):
         fmt(math.degrees(mc["rmse"]["orientation_rad"]) if mc["rmse"]["orientation_rad"] is not None else None, "%.3f"),
         fmt(lm["pooled"]),
         str(mc["diverged"]["count"]),
-        "%.1f" % (started / runs) if runs else "n/a",
+        str(started) if runs else "n/a",
         "%d (%.2f)" % (lost, lost / started) if started else "n/a",
         str(converted),
         "%.2f" % (frames_sum / first) if first else "n/a",
@@ -58,7 +58,7 @@ def main(argv):
         sys.stderr.write(__doc__)
         return 2
     print("| initialisation | runs | pose ANEES | in band | position RMSE [m] | orientation RMSE [deg] | "
-          "landmark ANEES | diverged | started / run | lost in init (share) | converted | frames to first update |")
+          "landmark ANEES | diverged | started | lost in init (share) | converted | frames to first update |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for a in argv[1:]:
         label, folder = a.split("=", 1)
