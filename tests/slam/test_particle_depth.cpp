@@ -424,3 +424,49 @@ TEST_CASE("ParticleCandidates: the ray block's covariance at creation and the XY
   // The camera block is untouched: a candidate's measurement never updates the EKF.
   CHECK_MATRIX_NEAR(state.P().block(co2, co2, 13, 13), Pc, 0.0);
 }
+
+TEST_CASE("a point beyond max_depth is converted below max_depth and far from the truth", "[particle][monoslam][unit]") {
+  // The range is wrong by construction (docs/landmarks.md 7.4): a point at 10 m, hypotheses
+  // over 0.5-5 m. The near hypotheses are ruled out first and the rest (about 2-5 m) is
+  // already narrower than 0.3 of its mean, so the candidate converts within a few frames
+  // (3 by the model of the collapse test at 0.1 m/s) at a depth below 5 m, its sd well under
+  // the distance to the truth.
+  CollapseScene s;
+  s.d = 10.0;
+  s.v = 0.1;
+  MonoSlamOptions o;
+  o.landmark = LandmarkKind::Xyz;
+  o.particle_depth_init = true;
+  o.min_matched = 1000;
+  o.max_new_per_frame = 1;
+  o.process.sigma_linear_acc = 0.01;
+  o.process.sigma_angular_acc = 0.01;
+  MonoSlam::InitialCamera ic;
+  ic.T_wc = s.pose(0.0);
+  ic.v_w = Eigen::Vector3d(s.v, 0, 0);
+  ic.sigma_position = 1e-4;
+  ic.sigma_orientation = 1e-4;
+  ic.sigma_velocity = 1e-3;
+  ic.sigma_angular_velocity = 1e-3;
+  MonoSlam f(s.cam, o, ic);
+  const auto K = s.known();
+  for (std::size_t i = 0; i < K.size(); ++i) f.addKnownLandmark(100 + static_cast<int>(i), K[i], 1e-8 * Eigen::Matrix3d::Identity());
+  f.update(s.measure(0, 0.0));
+  int converted_at = -1;
+  for (int k = 1; k <= 10 && converted_at < 0; ++k) {
+    f.predict(k / 30.0);
+    f.update(s.measure(k, k / 30.0));
+    if (f.hasFeature(7)) converted_at = k;
+  }
+  INFO("converted at frame " << converted_at);
+  REQUIRE(converted_at > 0);
+  CHECK(converted_at <= 4);
+  LandmarkEstimate e;
+  for (const LandmarkEstimate& l : f.landmarks())
+    if (l.id == 7) e = l;
+  REQUIRE(e.id == 7);
+  const double depth = e.p_w.y(), sd = std::sqrt(e.P_p(1, 1));
+  INFO("converted depth " << depth << " m, sd " << sd << " m");
+  CHECK(depth < o.particle.max_depth);
+  CHECK((s.d - depth) / sd > 5.0);
+}
