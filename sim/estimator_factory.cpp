@@ -253,6 +253,7 @@ EstimatorSetup makeEstimator(const Scenario& scenario, const TruthSource& truth,
       slam::MonoSlamBotOptions& mo = eo.filter;
       mo = est.monoslambot;
       mo.slam = est.monoslam;
+      mo.slam.ransac_seed = slam::Rng(scenario.seed, run, "filter_ransac").next();  // 1-point RANSAC's hypotheses
       mo.trackers = est.trackers.bank;
       // Rays as correlated need the SLAM camera's pose clones (with a known camera there is
       // no pose covariance to correlate).

@@ -723,6 +723,15 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
     p->finish();
   }
   r.number("gate_probability", o.gate_probability, exclusive(0, 1));
+  using U = slam::MonoSlamOptions::UpdateMethod;
+  r.choice<U>("update", o.update_method, {{"gating", U::Gating}, {"one_point_ransac", U::OnePointRansac}});
+  if (auto p = r.section("ransac")) {
+    p->number("inlier_threshold_px", o.ransac.inlier_threshold, above(0));
+    p->number("probability", o.ransac.probability, exclusive(0, 1));
+    p->integer("max_hypotheses", o.ransac.max_hypotheses, 1, Need::Optional, kMaxSmallCount);
+    p->number("rescue_probability", o.ransac.rescue_probability, exclusive(0, 1));
+    p->finish();
+  }
   r.integer("max_landmarks", o.max_landmarks, 1, Need::Optional, kMaxLandmarks);
   r.integer("min_matched", o.min_matched, 0);
   r.integer("max_new_per_frame", o.max_new_per_frame, 0);

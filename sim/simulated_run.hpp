@@ -17,6 +17,8 @@ class SimulatedRun : public RunSource {
   SimulatedRun(const Scenario& scenario, std::uint64_t run);
 
   const Simulation& simulation() const { return sim_; }
+  /// The current frame with its truth (which measurements are outliers, ...).
+  const SimFrame& frame() const { return *frame_; }
 
   int frameCount() const override { return sim_.frameCount(); }
   bool done() const override { return sim_.done(); }

@@ -18,7 +18,7 @@ int kindTag(LandmarkKind k) { return static_cast<int>(k); }
 }  // namespace
 
 MonoSlam::MonoSlam(const Pinhole& camera, const MonoSlamOptions& options, const InitialCamera& init)
-    : cam_(camera), options_(options), state_(13 + 4 * options.max_landmarks + 8), t_(init.t0), innovation_health_(options.health) {
+    : cam_(camera), options_(options), state_(13 + 4 * options.max_landmarks + 8), t_(init.t0), innovation_health_(options.health), ransac_rng_(options.ransac_seed) {
   Vec13 x;
   x.segment<3>(CameraStateIndex::r) = init.T_wc.t;
   x.segment<4>(CameraStateIndex::q) = rotationToQuat(init.T_wc.R);
@@ -97,6 +97,7 @@ void MonoSlam::update(const Frame& frame) {
   // Predict every feature; measurements of the visible ones.
   std::vector<Measurement> z;
   std::vector<int> z_ids;
+  std::vector<const FeatureMeasurement*> z_meas;
   std::vector<Eigen::Vector2d> z_white;  // whitened innovations for the consistency watch
   std::vector<Eigen::Vector2d> occupied;
   for (auto& [id, f] : features_) {
@@ -125,11 +126,14 @@ void MonoSlam::update(const Frame& frame) {
     }
     z.push_back(std::move(m));
     z_ids.push_back(id);
+    z_meas.push_back(it->second);
   }
 
   UpdateOptions uo;
   uo.gate_by_dof = {0.0, 0.0, chiSquare2Quantile(options_.gate_probability)};
-  const UpdateReport ur = ekfUpdate(state_, z, uo);
+  const UpdateReport ur = options_.update_method == MonoSlamOptions::UpdateMethod::OnePointRansac
+                               ? updateOnePointRansac(z, z_ids, z_meas, uo)
+                               : ekfUpdate(state_, z, uo);
   if (!ur.ok) {
     divergence_ = "frame " + std::to_string(frame.index) + ": innovation covariance not positive definite";
     return;
@@ -139,8 +143,10 @@ void MonoSlam::update(const Frame& frame) {
   report_.nis = ur.nis;
   report_.nis_dof = ur.nis_dof;
   innovation_health_.addFrame(frame.index, ur.nis, ur.nis_dof, report_.measured, report_.gated);
-  for (std::size_t i = 0; i < z_ids.size(); ++i)
-    if (ur.accepted_flags[i]) ++features_[z_ids[i]].matched;
+  for (std::size_t i = 0; i < z_ids.size(); ++i) {
+    if (ur.accepted_flags[i]) ++features_[z_ids[i]].matched, report_.fused.push_back(z_ids[i]);
+    else report_.rejected.push_back(z_ids[i]);
+  }
   if (options_.consistency_window > 0) {
     const std::size_t w = static_cast<std::size_t>(options_.consistency_window);
     const bool mean = options_.consistency_statistic == MonoSlamOptions::ConsistencyStatistic::MeanInnovation;

@@ -15,10 +15,12 @@
 #include "slam/ekf/ekf_state.hpp"
 #include "slam/ekf/ekf_update.hpp"
 #include "slam/ekf/innovation_health.hpp"
+#include "slam/ekf/one_point_ransac.hpp"
 #include "slam/geometry/pinhole.hpp"
 #include "slam/geometry/se3.hpp"
 #include "slam/landmarks/landmark_model.hpp"
 #include "slam/monoslam/constant_velocity.hpp"
+#include "slam/util/rng.hpp"
 
 namespace slam {
 
@@ -27,6 +29,12 @@ struct MonoSlamOptions {
   LandmarkPrior prior;                  ///< initialisation prior along the ray
   ConstantVelocityNoise process;        ///< camera acceleration noise
   double gate_probability = 0.999;      ///< individual-compatibility gate (chi-square, 2 dof)
+  /// How a frame's measurements are fused: all those inside the gate (Gating), or 1-point
+  /// RANSAC among those inside the gate (slam/ekf/one_point_ransac.hpp; docs/ekf.md).
+  enum class UpdateMethod { Gating, OnePointRansac };
+  UpdateMethod update_method = UpdateMethod::Gating;
+  OnePointRansacOptions ransac;         ///< with OnePointRansac
+  std::uint64_t ransac_seed = 0;        ///< raw seed of the hypotheses' stream (the run's "filter_ransac" stream)
   int max_landmarks = 100;              ///< map size cap (known target points included)
   int min_matched = 20;                 ///< initialise features while fewer were matched in a frame
   int max_new_per_frame = 5;            ///< new features per frame
@@ -97,7 +105,10 @@ struct FrameReport {
   int predicted_visible = 0;  ///< features predicted inside the image
   int measured = 0;           ///< of those, with a measurement
   int matched = 0;            ///< accepted by the gate and fused
-  int gated = 0;              ///< rejected by the gate
+  int gated = 0;              ///< rejected by the gate (1-point RANSAC: measured and not fused)
+  int hypotheses = 0;         ///< 1-point RANSAC: hypotheses drawn
+  std::vector<int> fused;     ///< ids of the measured features that were fused, ascending
+  std::vector<int> rejected;  ///< ids of the measured features that were not fused, ascending
   int added = 0, deleted = 0, switched = 0;
   double nis = 0.0;           ///< joint NIS of the fused batch
   int nis_dof = 0;
@@ -202,6 +213,10 @@ class MonoSlam {
   /// feature blocks of P only.
   Eigen::Matrix2d innovationCovariance(const MapFeature& f, const LandmarkPrediction& pr, double sigma) const;
   void normaliseQuaternion();
+  /// 1-point RANSAC over the frame's measurements z of features ids (uv: their pixels), in
+  /// the form of the gating update's report (monoslam_ransac.cpp).
+  UpdateReport updateOnePointRansac(const std::vector<Measurement>& z, const std::vector<int>& ids,
+                                    const std::vector<const FeatureMeasurement*>& meas, const UpdateOptions& uo);
   void switchLinearFeatures();
   void initialiseFeatures(const Frame& frame, const std::vector<Eigen::Vector2d>& occupied);
   bool checkHealthy(int frame);
@@ -217,6 +232,7 @@ class MonoSlam {
   int next_clone_ = 0;
   FrameReport report_;
   InnovationHealthMonitor innovation_health_;
+  Rng ransac_rng_;  // 1-point RANSAC's hypotheses (MonoSlamOptions::ransac_seed)
   std::string divergence_;
   int frames_ = 0;
 };

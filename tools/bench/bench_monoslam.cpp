@@ -4,6 +4,9 @@
 // from a log-log fit. The series uses the 4-parameter world form, the size of a map whose
 // features have been converted (the steady state); the rows marked anchored keep every
 // feature in its 7-parameter anchored form (a map of young features, the worst case).
+// BM_MonoSlamRansacVsGating: the frame time of 1-point RANSAC over that of gating, both
+// measured in the same benchmark on the same frames.
+#include <algorithm>
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Dense>
@@ -92,6 +95,62 @@ void BM_MonoSlamFrame(benchmark::State& state) {
   state.counters["anchored"] = anchored;
 }
 
+// 1-point RANSAC against gating, in one benchmark: two filters with the same map (100
+// world-form features, 30 observed a frame) are given the same frames, each frame to the
+// gating filter and then to the RANSAC one, each timed on its own; the ratio of the two
+// sums is the cost of RANSAC per frame relative to gating on the same machine at the same
+// moment. range(0): percent of the observed measurements moved 40 px (outliers; every k-th).
+void BM_MonoSlamRansacVsGating(benchmark::State& state) {
+  const int outlier_percent = static_cast<int>(state.range(0));
+  const int n_features = 100, observed = 30;
+  slam::Pinhole cam;
+  const auto pts = gridPoints(n_features);
+  slam::MonoSlamOptions o;
+  o.max_landmarks = n_features;
+  o.max_new_per_frame = n_features;
+  o.min_matched = n_features + 1;
+  o.grid_cols = 40;
+  o.grid_rows = 30;
+  o.judge_after = 1 << 30;
+  o.anchor_inverse_scaling = false;
+  slam::MonoSlam::InitialCamera ic;
+  slam::MonoSlamOptions og = o, orr = o;
+  orr.update_method = slam::MonoSlamOptions::UpdateMethod::OnePointRansac;
+  orr.ransac_seed = 1;
+  slam::MonoSlam gating(cam, og, ic), ransac(cam, orr, ic);
+  for (int k = 0; k < 4; ++k) {
+    for (slam::MonoSlam* f : {&gating, &ransac}) {
+      f->predict(k / 30.0);
+      f->update(frameOf(cam, pts, 0, n_features, k));
+    }
+  }
+  const int every = outlier_percent > 0 ? std::max(1, 100 / outlier_percent) : 0;
+  double gating_s = 0.0, ransac_s = 0.0;
+  long hypotheses = 0, frames = 0;
+  int k = 4;
+  for (auto _ : state) {
+    slam::Frame f = frameOf(cam, pts, (k * 7) % n_features, observed, k);
+    for (std::size_t i = 0; every > 0 && i < f.features.size(); ++i)
+      if (static_cast<int>(i) % every == every - 1) f.features[i].uv += Eigen::Vector2d(40.0, -30.0) * 0.8;
+    for (slam::MonoSlam* filter : {&gating, &ransac}) {
+      const auto t0 = std::chrono::steady_clock::now();
+      filter->predict(k / 30.0);
+      filter->update(f);
+      const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      (filter == &gating ? gating_s : ransac_s) += dt;
+    }
+    hypotheses += ransac.report().hypotheses;
+    ++frames;
+    ++k;
+    benchmark::DoNotOptimize(ransac.report().matched);
+  }
+  state.counters["gating_us"] = 1e6 * gating_s / static_cast<double>(frames);
+  state.counters["ransac_us"] = 1e6 * ransac_s / static_cast<double>(frames);
+  state.counters["ransac_over_gating"] = ransac_s / gating_s;
+  state.counters["hypotheses"] = static_cast<double>(hypotheses) / static_cast<double>(frames);
+  state.counters["state_dim"] = gating.state().dim();
+}
+
 // Console output plus the ratio of each frame time to its dense product and the growth
 // exponent of frame time against map size (least squares on log-log).
 class FitReporter : public benchmark::ConsoleReporter {
@@ -100,6 +159,7 @@ class FitReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
       if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
+      if (!r.counters.count("features")) continue;  // BM_MonoSlamRansacVsGating: its own counters
       const double seconds = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
       rows_.push_back({r.counters.at("features"), r.counters.at("observed"), r.counters.at("state_dim"),
                        seconds * 1e9, r.counters.at("dense_product_us") * 1e3, r.counters.at("anchored") != 0});
@@ -139,6 +199,8 @@ BENCHMARK(BM_MonoSlamFrame)
     ->Args({25, 30, 0})->Args({50, 30, 0})->Args({100, 30, 0})->Args({200, 30, 0})->Args({400, 30, 0})
     ->Args({50, 10, 0})->Args({50, 10, 1})->Args({100, 30, 1})
     ->Unit(benchmark::kMicrosecond);
+
+BENCHMARK(BM_MonoSlamRansacVsGating)->Arg(0)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
