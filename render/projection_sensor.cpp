@@ -2,8 +2,25 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 
 namespace render {
+
+namespace {
+
+// An outlier's pixel from the two uniform draws (ou, ov) over the image that every point makes:
+// themselves (radius 0), or, for radius r > 0, the same draws mapped to a point uniform in the
+// disc of radius r around the true projection uv (radius r sqrt(a), angle 2 pi b), clamped to
+// the image. The draws are the same either way, so the radius changes no other number.
+Eigen::Vector2d outlierPixel(double r, const Eigen::Vector2d& uv, double ou, double ov, double w, double h) {
+  if (!(r > 0.0)) return Eigen::Vector2d(ou, ov);
+  const double a = (ou + 0.5) / w, b = (ov + 0.5) / h;
+  const double rho = r * std::sqrt(a), phi = 2.0 * M_PI * b;
+  return Eigen::Vector2d(std::clamp(uv.x() + rho * std::cos(phi), -0.5, w - 0.5),
+                         std::clamp(uv.y() + rho * std::sin(phi), -0.5, h - 0.5));
+}
+
+}  // namespace
 
 ProjectionSensor::ProjectionSensor(const ProjectionOptions& options) : options_(options) {
   assert(options_.min_depth > 0.0 && options_.min_depth < options_.max_depth);
@@ -72,7 +89,7 @@ slam::Frame ProjectionSensor::measure(const Scene& scene, SensorStreams streams,
     slam::FeatureMeasurement m;
     m.id = pt.id;
     m.sigma = options_.pixel_sigma;
-    m.uv = outlier ? Eigen::Vector2d(ou, ov) : Eigen::Vector2d(uv + options_.pixel_sigma * Eigen::Vector2d(nu, nv));
+    m.uv = outlier ? outlierPixel(options_.outlier_radius, uv, ou, ov, w, h) : Eigen::Vector2d(uv + options_.pixel_sigma * Eigen::Vector2d(nu, nv));
     frame.features.push_back(m);
 
     MeasurementTruth mt;

@@ -19,6 +19,10 @@ struct ProjectionOptions {
   double pixel_sigma = 1.0;    ///< Gaussian noise per axis [px]; typical 0.5-1
   double dropout = 0.0;        ///< probability that a visible point gives no measurement; typical 0-0.1
   double outlier_rate = 0.0;   ///< probability that a measurement is replaced by a uniform pixel; typical 0-0.05
+  /// Where an outlier's pixel is drawn: 0, uniform over the image; r > 0, uniform in the disc of
+  /// radius r [px] around the point's true projection (clamped to the image), as a mismatch of
+  /// active search lands inside its search region; typical 5-20.
+  double outlier_radius = 0.0;
   /// Distance along a sight line within which hitting a solid is taken as reaching the point
   /// itself (points lie on solid surfaces) [m].
   double occlusion_tolerance = 1e-6;
@@ -32,7 +36,7 @@ struct MeasurementTruth {
   int id = -1;
   int object = -1;             ///< moving object index, -1 static
   bool moving = false;
-  bool outlier = false;        ///< the pixel is a uniform draw, not the point's projection
+  bool outlier = false;        ///< the pixel is a uniform draw (ProjectionOptions::outlier_radius), not the point's projection
   Eigen::Vector2d uv_true{0, 0};  ///< noise-free projection [px]
   double depth = 0.0;          ///< depth along the optical axis [m]
 };

@@ -191,6 +191,7 @@ struct SensorConfig {
   double pixel_sigma = 1.0;
   double dropout = 0.0;         ///< probability that a visible point gives no measurement
   double outlier_rate = 0.0;    ///< probability that a measurement is replaced by a uniform pixel
+  double outlier_radius = 0.0;  ///< [px] 0: the outlier's pixel uniform over the image; r: uniform within r of the true projection
   /// Sensor id of the camera in the event stream (`sensors:` list; `sensor:` is camera 0).
   int id = 0;
   /// A rectified stereo pair (YAML: `stereo:` in the camera's section; docs/sensors.md): the

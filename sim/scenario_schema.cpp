@@ -373,6 +373,7 @@ void readSensor(MapReader& r, SensorConfig& s) {
   r.number("pixel_sigma_px", s.pixel_sigma, atLeast(0));
   r.number("dropout", s.dropout, closed(0, 1));
   r.number("outlier_rate", s.outlier_rate, closed(0, 1));
+  r.number("outlier_radius_px", s.outlier_radius, atLeast(0));
   if (r.has("frontend") || r.has("search_radius_px") || r.has("texels_per_m")) {
     if (s.type != T::Image) {
       const std::string key = r.has("frontend") ? "frontend" : r.has("search_radius_px") ? "search_radius_px" : "texels_per_m";

@@ -15,6 +15,7 @@ render::ProjectionOptions projectionOptions(const SensorConfig& s) {
   o.pixel_sigma = s.pixel_sigma;
   o.dropout = s.dropout;
   o.outlier_rate = s.outlier_rate;
+  o.outlier_radius = s.outlier_radius;
   return o;
 }
 

@@ -211,3 +211,46 @@ TEST_CASE("a point's noise does not depend on which other points are visible", "
     CHECK(fa.features[j].uv == m.uv);
   }
 }
+
+TEST_CASE("outlier_radius: outliers uniform in the disc around the true projection, nothing else changes",
+          "[projection][unit]") {
+  // 20 frames, rate 0.2, the same streams with radius 0 and radius 8 px: the same points are
+  // outliers, every other pixel is bit-identical, each outlier lies within 8 px of its true
+  // projection (in the image), and their mean squared distance is r^2 / 2 = 32 px^2 within
+  // 10% (~1400 outliers: relative sd of the mean about 2%). With radius 0 most lie farther.
+  const slam::SE3 T_wc = somePose();
+  render::Scene sc = sceneWithGrid(T_wc);
+  render::ProjectionOptions opt;
+  opt.occlusion = false;
+  opt.max_depth = 100;
+  opt.outlier_rate = 0.2;
+  render::ProjectionOptions near = opt;
+  near.outlier_radius = 8.0;
+  const render::ProjectionSensor uniform_sensor(opt), near_sensor(near);
+  Streams a, b;
+  long outliers = 0, far = 0;
+  double d2 = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    render::FrameTruth ta, tb;
+    const slam::Frame fa = uniform_sensor.measure(sc, a.get(), &ta);
+    const slam::Frame fb = near_sensor.measure(sc, b.get(), &tb);
+    REQUIRE(fa.features.size() == fb.features.size());
+    for (std::size_t i = 0; i < fa.features.size(); ++i) {
+      REQUIRE(ta.measurements[i].outlier == tb.measurements[i].outlier);
+      if (!tb.measurements[i].outlier) {
+        CHECK(fa.features[i].uv == fb.features[i].uv);
+        continue;
+      }
+      ++outliers;
+      const double d = (fb.features[i].uv - tb.measurements[i].uv_true).norm();
+      CHECK(d <= 8.0 + 1e-12);
+      CHECK(fb.features[i].uv.x() >= -0.5);
+      CHECK(fb.features[i].uv.x() <= sc.camera.width - 0.5);
+      d2 += d * d;
+      if ((fa.features[i].uv - ta.measurements[i].uv_true).norm() > 8.0) ++far;
+    }
+  }
+  REQUIRE(outliers > 1000);
+  CHECK(d2 / outliers == Approx(32.0).epsilon(0.10));
+  CHECK(far > 0.9 * outliers);
+}
