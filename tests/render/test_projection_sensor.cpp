@@ -214,7 +214,7 @@ TEST_CASE("a point's noise does not depend on which other points are visible", "
 
 TEST_CASE("outlier_radius: outliers uniform in the disc around the true projection, nothing else changes",
           "[projection][unit]") {
-  // 20 frames, rate 0.2, the same streams with radius 0 and radius 8 px: the same points are
+  // 40 frames, rate 0.2, the same streams with radius 0 and radius 8 px: the same points are
   // outliers, every other pixel is bit-identical, each outlier lies within 8 px of its true
   // projection (in the image), and their mean squared distance is r^2 / 2 = 32 px^2 within
   // 10% (~1400 outliers: relative sd of the mean about 2%). With radius 0 most lie farther.
@@ -230,7 +230,7 @@ TEST_CASE("outlier_radius: outliers uniform in the disc around the true projecti
   Streams a, b;
   long outliers = 0, far = 0;
   double d2 = 0.0;
-  for (int k = 0; k < 20; ++k) {
+  for (int k = 0; k < 40; ++k) {
     render::FrameTruth ta, tb;
     const slam::Frame fa = uniform_sensor.measure(sc, a.get(), &ta);
     const slam::Frame fb = near_sensor.measure(sc, b.get(), &tb);

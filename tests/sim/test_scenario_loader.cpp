@@ -694,3 +694,32 @@ TEST_CASE("the consistency watch statistic is read from estimator.classifier", "
   REQUIRE_FALSE(lr.ok());
   CHECK(sim::formatDiagnostic(lr.errors.front()).find("mean_innovation") != std::string::npos);
 }
+
+TEST_CASE("estimator.update and estimator.ransac select and set 1-point RANSAC; sensor.outlier_radius_px", "[scenario][unit]") {
+  const std::string file = std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/room_static.yaml";
+  using U = slam::MonoSlamOptions::UpdateMethod;
+  sim::LoadResult lr = sim::loadScenarioFile(file, {});
+  REQUIRE(lr.ok());
+  CHECK(lr.scenario->estimator.monoslam.update_method == U::Gating);
+  CHECK(lr.scenario->sensor.outlier_radius == 0.0);
+  lr = sim::loadScenarioFile(file, {"estimator.update=one_point_ransac", "estimator.ransac.inlier_threshold_px=1.5",
+                                    "estimator.ransac.probability=0.95", "estimator.ransac.max_hypotheses=30",
+                                    "estimator.ransac.rescue_probability=0.999", "sensor.outlier_radius_px=12"});
+  REQUIRE(lr.ok());
+  const slam::MonoSlamOptions& o = lr.scenario->estimator.monoslam;
+  CHECK(o.update_method == U::OnePointRansac);
+  CHECK(o.ransac.inlier_threshold == 1.5);
+  CHECK(o.ransac.probability == 0.95);
+  CHECK(o.ransac.max_hypotheses == 30);
+  CHECK(o.ransac.rescue_probability == 0.999);
+  CHECK(lr.scenario->sensor.outlier_radius == 12.0);
+  lr = sim::loadScenarioFile(file, {"estimator.update=ransac"});
+  REQUIRE_FALSE(lr.ok());
+  CHECK(sim::formatDiagnostic(lr.errors.front()).find("one_point_ransac") != std::string::npos);
+  for (const char* bad : {"estimator.ransac.inlier_threshold_px=0", "estimator.ransac.probability=1",
+                          "estimator.ransac.max_hypotheses=0", "sensor.outlier_radius_px=-1"}) {
+    lr = sim::loadScenarioFile(file, {bad});
+    INFO(bad);
+    CHECK_FALSE(lr.ok());
+  }
+}
