@@ -16,6 +16,7 @@
 #include <map>
 
 #include "slam/monoslam/monoslam.hpp"
+#include "slam/util/rng.hpp"
 
 namespace {
 
@@ -99,7 +100,9 @@ void BM_MonoSlamFrame(benchmark::State& state) {
 // world-form features, 30 observed a frame) are given the same frames, each frame to the
 // gating filter and then to the RANSAC one, each timed on its own; the ratio of the two
 // sums is the cost of RANSAC per frame relative to gating on the same machine at the same
-// moment. range(0): percent of the observed measurements moved 40 px (outliers; every k-th).
+// moment. Measurements with 1 px noise (seeded); range(0): percent of them moved 3.6 px
+// (every k-th), outliers inside the gate of the converged map (chi-square about 12 < 13.8)
+// but not within the rescue's 9.2, so RANSAC draws several hypotheses and rejects them.
 void BM_MonoSlamRansacVsGating(benchmark::State& state) {
   const int outlier_percent = static_cast<int>(state.range(0));
   const int n_features = 100, observed = 30;
@@ -126,12 +129,15 @@ void BM_MonoSlamRansacVsGating(benchmark::State& state) {
   }
   const int every = outlier_percent > 0 ? std::max(1, 100 / outlier_percent) : 0;
   double gating_s = 0.0, ransac_s = 0.0;
-  long hypotheses = 0, frames = 0;
+  long hypotheses = 0, frames = 0, gating_fused = 0, ransac_fused = 0;
   int k = 4;
+  slam::Rng noise(2026);
   for (auto _ : state) {
     slam::Frame f = frameOf(cam, pts, (k * 7) % n_features, observed, k);
-    for (std::size_t i = 0; every > 0 && i < f.features.size(); ++i)
-      if (static_cast<int>(i) % every == every - 1) f.features[i].uv += Eigen::Vector2d(40.0, -30.0) * 0.8;
+    for (std::size_t i = 0; i < f.features.size(); ++i) {
+      f.features[i].uv += Eigen::Vector2d(noise.normal(), noise.normal());
+      if (every > 0 && static_cast<int>(i) % every == every - 1) f.features[i].uv += Eigen::Vector2d(2.88, -2.16);
+    }
     for (slam::MonoSlam* filter : {&gating, &ransac}) {
       const auto t0 = std::chrono::steady_clock::now();
       filter->predict(k / 30.0);
@@ -140,6 +146,8 @@ void BM_MonoSlamRansacVsGating(benchmark::State& state) {
       (filter == &gating ? gating_s : ransac_s) += dt;
     }
     hypotheses += ransac.report().hypotheses;
+    gating_fused += gating.report().matched;
+    ransac_fused += ransac.report().matched;
     ++frames;
     ++k;
     benchmark::DoNotOptimize(ransac.report().matched);
@@ -149,6 +157,8 @@ void BM_MonoSlamRansacVsGating(benchmark::State& state) {
   state.counters["ransac_over_gating"] = ransac_s / gating_s;
   state.counters["hypotheses"] = static_cast<double>(hypotheses) / static_cast<double>(frames);
   state.counters["state_dim"] = gating.state().dim();
+  state.counters["gating_fused"] = static_cast<double>(gating_fused) / static_cast<double>(frames);
+  state.counters["ransac_fused"] = static_cast<double>(ransac_fused) / static_cast<double>(frames);
 }
 
 // Console output plus the ratio of each frame time to its dense product and the growth
