@@ -695,7 +695,7 @@ TEST_CASE("the consistency watch statistic is read from estimator.classifier", "
   CHECK(sim::formatDiagnostic(lr.errors.front()).find("mean_innovation") != std::string::npos);
 }
 
-TEST_CASE("estimator.update and estimator.ransac select and set 1-point RANSAC; sensor.outlier_radius_px", "[scenario][unit]") {
+TEST_CASE("estimator.update and estimator.ransac select and set 1-point RANSAC, and sensor.outlier_radius_px", "[scenario][unit]") {
   const std::string file = std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/room_static.yaml";
   using U = slam::MonoSlamOptions::UpdateMethod;
   sim::LoadResult lr = sim::loadScenarioFile(file, {});

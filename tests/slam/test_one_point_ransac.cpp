@@ -119,7 +119,7 @@ TEST_CASE("1-point RANSAC without outliers equals the batch EKF update on a line
   }
 }
 
-TEST_CASE("1-point RANSAC rejects planted outliers inside the gate; gating alone fuses them", "[ekf][unit]") {
+TEST_CASE("1-point RANSAC rejects planted outliers inside the gate, which gating alone fuses", "[ekf][unit]") {
   // 24 inliers and 6 outliers 25-35 px off, all inside the 0.999 gate of the 20 px prior.
   // Seeds 1-10: RANSAC fuses exactly the inliers and ends near the truth (|x - x_true| within
   // 4 sd of its posterior), losing at most one inlier a seed; gating fuses every outlier and
