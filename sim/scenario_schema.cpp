@@ -373,6 +373,7 @@ void readSensor(MapReader& r, SensorConfig& s) {
   r.number("pixel_sigma_px", s.pixel_sigma, atLeast(0));
   r.number("dropout", s.dropout, closed(0, 1));
   r.number("outlier_rate", s.outlier_rate, closed(0, 1));
+  r.number("outlier_radius_px", s.outlier_radius, atLeast(0));
   if (r.has("frontend") || r.has("search_radius_px") || r.has("texels_per_m")) {
     if (s.type != T::Image) {
       const std::string key = r.has("frontend") ? "frontend" : r.has("search_radius_px") ? "search_radius_px" : "texels_per_m";
@@ -742,6 +743,15 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
     p->finish();
   }
   r.number("gate_probability", o.gate_probability, exclusive(0, 1));
+  using U = slam::MonoSlamOptions::UpdateMethod;
+  r.choice<U>("update", o.update_method, {{"gating", U::Gating}, {"one_point_ransac", U::OnePointRansac}});
+  if (auto p = r.section("ransac")) {
+    p->number("inlier_threshold_px", o.ransac.inlier_threshold, above(0));
+    p->number("probability", o.ransac.probability, exclusive(0, 1));
+    p->integer("max_hypotheses", o.ransac.max_hypotheses, 1, Need::Optional, kMaxSmallCount);
+    p->number("rescue_probability", o.ransac.rescue_probability, exclusive(0, 1));
+    p->finish();
+  }
   r.integer("max_landmarks", o.max_landmarks, 1, Need::Optional, kMaxLandmarks);
   r.integer("min_matched", o.min_matched, 0);
   r.integer("max_new_per_frame", o.max_new_per_frame, 0);

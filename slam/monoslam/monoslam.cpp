@@ -19,7 +19,7 @@ int kindTag(LandmarkKind k) { return static_cast<int>(k); }
 
 MonoSlam::MonoSlam(const Pinhole& camera, const MonoSlamOptions& options, const InitialCamera& init)
     : cam_(camera), options_(options), state_(13 + 4 * options.max_landmarks + 8), t_(init.t0), innovation_health_(options.health),
-      candidates_(options.particle) {
+      ransac_rng_(options.ransac_seed), candidates_(options.particle) {
   init_counts_.valid = true;
   Vec13 x;
   x.segment<3>(CameraStateIndex::r) = init.T_wc.t;
@@ -100,6 +100,7 @@ void MonoSlam::update(const Frame& frame) {
   // Predict every feature; measurements of the visible ones.
   std::vector<Measurement> z;
   std::vector<int> z_ids;
+  std::vector<const FeatureMeasurement*> z_meas;
   std::vector<Eigen::Vector2d> z_white;  // whitened innovations for the consistency watch
   std::vector<Eigen::Vector2d> occupied;
   for (auto& [id, f] : features_) {
@@ -128,11 +129,14 @@ void MonoSlam::update(const Frame& frame) {
     }
     z.push_back(std::move(m));
     z_ids.push_back(id);
+    z_meas.push_back(it->second);
   }
 
   UpdateOptions uo;
   uo.gate_by_dof = {0.0, 0.0, chiSquare2Quantile(options_.gate_probability)};
-  const UpdateReport ur = ekfUpdate(state_, z, uo);
+  const UpdateReport ur = options_.update_method == MonoSlamOptions::UpdateMethod::OnePointRansac
+                               ? updateOnePointRansac(z, z_ids, z_meas, uo)
+                               : ekfUpdate(state_, z, uo);
   if (!ur.ok) {
     divergence_ = "frame " + std::to_string(frame.index) + ": innovation covariance not positive definite";
     return;
@@ -143,9 +147,13 @@ void MonoSlam::update(const Frame& frame) {
   report_.nis_dof = ur.nis_dof;
   innovation_health_.addFrame(frame.index, ur.nis, ur.nis_dof, report_.measured, report_.gated);
   for (std::size_t i = 0; i < z_ids.size(); ++i) {
-    if (!ur.accepted_flags[i]) continue;
+    if (!ur.accepted_flags[i]) {
+      report_.rejected.push_back(z_ids[i]);
+      continue;
+    }
     MapFeature& f = features_[z_ids[i]];
     ++f.matched;
+    report_.fused.push_back(z_ids[i]);
     if (!f.updated && !f.known) {
       f.updated = true;
       ++init_counts_.first_updates;

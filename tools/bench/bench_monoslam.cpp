@@ -7,6 +7,9 @@
 // BM_RoomStatic: the whole filter (predict, update, feature management) over the first 5 s of
 // scenarios/room_static.yaml (run 0's measurements, simulated once), per way of initialising
 // features, as a ratio to the default anchored inverse scaling measured in the same run.
+// BM_MonoSlamRansacVsGating: the frame time of 1-point RANSAC over that of gating, both
+// measured in the same benchmark on the same frames.
+#include <algorithm>
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Dense>
@@ -19,6 +22,7 @@
 #include "sim/scenario_loader.hpp"
 #include "sim/simulated_run.hpp"
 #include "slam/monoslam/monoslam.hpp"
+#include "slam/util/rng.hpp"
 
 namespace {
 
@@ -159,6 +163,71 @@ void BM_RoomStatic(benchmark::State& state) {
   state.counters["frames"] = static_cast<double>(rr.frames.size());
 }
 
+// 1-point RANSAC against gating, in one benchmark: two filters with the same map (100
+// world-form features, 30 observed a frame) are given the same frames, each frame to the
+// gating filter and then to the RANSAC one, each timed on its own; the ratio of the two
+// sums is the cost of RANSAC per frame relative to gating on the same machine at the same
+// moment. Measurements with 1 px noise (seeded); range(0): percent of them moved 3.6 px
+// (every k-th), outliers inside the gate of the converged map (chi-square about 12 < 13.8)
+// but not within the rescue's 9.2, so RANSAC draws several hypotheses and rejects them.
+void BM_MonoSlamRansacVsGating(benchmark::State& state) {
+  const int outlier_percent = static_cast<int>(state.range(0));
+  const int n_features = 100, observed = 30;
+  slam::Pinhole cam;
+  const auto pts = gridPoints(n_features);
+  slam::MonoSlamOptions o;
+  o.max_landmarks = n_features;
+  o.max_new_per_frame = n_features;
+  o.min_matched = n_features + 1;
+  o.grid_cols = 40;
+  o.grid_rows = 30;
+  o.judge_after = 1 << 30;
+  o.anchor_inverse_scaling = false;
+  slam::MonoSlam::InitialCamera ic;
+  slam::MonoSlamOptions og = o, orr = o;
+  orr.update_method = slam::MonoSlamOptions::UpdateMethod::OnePointRansac;
+  orr.ransac_seed = 1;
+  slam::MonoSlam gating(cam, og, ic), ransac(cam, orr, ic);
+  for (int k = 0; k < 4; ++k) {
+    for (slam::MonoSlam* f : {&gating, &ransac}) {
+      f->predict(k / 30.0);
+      f->update(frameOf(cam, pts, 0, n_features, k));
+    }
+  }
+  const int every = outlier_percent > 0 ? std::max(1, 100 / outlier_percent) : 0;
+  double gating_s = 0.0, ransac_s = 0.0;
+  long hypotheses = 0, frames = 0, gating_fused = 0, ransac_fused = 0;
+  int k = 4;
+  slam::Rng noise(2026);
+  for (auto _ : state) {
+    slam::Frame f = frameOf(cam, pts, (k * 7) % n_features, observed, k);
+    for (std::size_t i = 0; i < f.features.size(); ++i) {
+      f.features[i].uv += Eigen::Vector2d(noise.normal(), noise.normal());
+      if (every > 0 && static_cast<int>(i) % every == every - 1) f.features[i].uv += Eigen::Vector2d(2.88, -2.16);
+    }
+    for (slam::MonoSlam* filter : {&gating, &ransac}) {
+      const auto t0 = std::chrono::steady_clock::now();
+      filter->predict(k / 30.0);
+      filter->update(f);
+      const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      (filter == &gating ? gating_s : ransac_s) += dt;
+    }
+    hypotheses += ransac.report().hypotheses;
+    gating_fused += gating.report().matched;
+    ransac_fused += ransac.report().matched;
+    ++frames;
+    ++k;
+    benchmark::DoNotOptimize(ransac.report().matched);
+  }
+  state.counters["gating_us"] = 1e6 * gating_s / static_cast<double>(frames);
+  state.counters["ransac_us"] = 1e6 * ransac_s / static_cast<double>(frames);
+  state.counters["ransac_over_gating"] = ransac_s / gating_s;
+  state.counters["hypotheses"] = static_cast<double>(hypotheses) / static_cast<double>(frames);
+  state.counters["state_dim"] = gating.state().dim();
+  state.counters["gating_fused"] = static_cast<double>(gating_fused) / static_cast<double>(frames);
+  state.counters["ransac_fused"] = static_cast<double>(ransac_fused) / static_cast<double>(frames);
+}
+
 // Console output plus the ratio of each frame time to its dense product and the growth
 // exponent of frame time against map size (least squares on log-log).
 class FitReporter : public benchmark::ConsoleReporter {
@@ -167,6 +236,7 @@ class FitReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
       if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
+      if (!r.counters.count("features")) continue;  // BM_MonoSlamRansacVsGating: its own counters
       const double seconds = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
       if (r.counters.count("room_variant")) {
         // CPU time: the 2-core machine is shared, and a frame of this filter is single-threaded.
@@ -222,6 +292,8 @@ BENCHMARK(BM_MonoSlamFrame)
     ->Args({50, 10, 0})->Args({50, 10, 1})->Args({100, 30, 1})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RoomStatic)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+
+BENCHMARK(BM_MonoSlamRansacVsGating)->Arg(0)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
