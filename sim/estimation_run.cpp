@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "sim/estimator_factory.hpp"
+#include "sim/local_maps_output.hpp"
 #include "sim/eval/alignment.hpp"
 #include "sim/eval/metrics.hpp"
 #include "sim/eval/trajectory.hpp"
@@ -196,6 +197,7 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
         {"final", classificationJson(countClassifications(r.classification, ClassificationView::Final), co.alpha)},
         {"all", classificationJson(countClassifications(r.classification, ClassificationView::All), co.alpha)}};
   }
+  if (r.local_maps) j["local_maps"] = localMapsSummary(*r.local_maps);
   return j;
 }
 
@@ -292,6 +294,7 @@ void writeRunDirectory(const Scenario& scenario, const RunResult& r, const std::
     }
     f.close();
   }
+  if (r.local_maps) writeLocalMapsFiles(*r.local_maps, out);
   if (r.image) {
     writeFileAtomic(out.file("image_measurements.csv"), imageMeasurementsCsv(r.image_measurements));
     writeFileAtomic(out.file("image_tracks.csv"), imageTracksCsv(r.image_tracks));

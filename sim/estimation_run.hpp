@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "sim/world.hpp"
 #include "slam/estimator/estimator.hpp"
 #include "slam/geometry/se3.hpp"
+#include "slam/localmaps/local_maps_estimator.hpp"
 
 namespace sim {
 
@@ -43,6 +45,21 @@ struct SensorUse {
   slam::SensorKind kind = slam::SensorKind::Camera;
   long events = 0;   ///< events of the stream given to the estimator
   long used = 0;     ///< of which the estimator took (Estimator::process returned true)
+};
+
+/// A local-map filter's global map at the end of the run, scored against the truth
+/// (docs/localmaps.md sec. 6; files global_base_frames.csv, global_features.csv, local_maps.csv).
+struct LocalMapsResult {
+  std::string method;   ///< "joined" or "base_frames"
+  int max_features = 0;
+  std::vector<slam::GlobalBaseFrame> base_frames;
+  std::vector<slam::SE3> base_frame_truth;   ///< the true camera pose at the frame each was created
+  std::vector<double> base_frame_nees;       ///< 6 dof; NaN for B_0 (the world frame, zero covariance)
+  std::vector<slam::GlobalFeature> features;
+  std::vector<Eigen::Vector3d> feature_truth;
+  std::vector<double> feature_nees;          ///< 3 dof
+  std::vector<slam::LocalMapRecord> maps;    ///< every local map, features in its base frame
+  double global_seconds = 0.0;               ///< time in the global level [s]; not deterministic
 };
 
 struct RunResult {
@@ -76,6 +93,8 @@ struct RunResult {
   std::vector<TrackerRecord> tracker_records;
   bool classified = false;       ///< estimator type `monoslambot`: `classification` is filled
   std::vector<ClassifiedFeature> classification;  ///< every classification record, with its truth
+  /// estimator.local_maps: the global map at the end (empty otherwise, or after divergence).
+  std::optional<LocalMapsResult> local_maps;
   double seconds = 0.0;          ///< filter time (predict + update) of the whole run [s]; not deterministic
   bool image = false;            ///< sensor type `image`: the image_* members are filled
   std::vector<ImageMeasurementRecord> image_measurements;  ///< every front-end measurement

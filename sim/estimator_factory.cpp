@@ -6,6 +6,7 @@
 #include "sim/scoring/classification.hpp"
 #include "slam/bot/known_camera_trackers.hpp"
 #include "slam/deadreckoning/dead_reckoning.hpp"
+#include "slam/localmaps/local_maps_estimator.hpp"
 #include "slam/monoslambot/monoslambot_estimator.hpp"
 #include "slam/planar/planar_estimator.hpp"
 #include "slam/vislam/vislam_ekf.hpp"
@@ -244,6 +245,19 @@ EstimatorSetup makeEstimator(const Scenario& scenario, const TruthSource& truth,
     case Type::MonoSlam:
     case Type::MonoSlamBot:
     case Type::Oracle: {
+      if (est.type == Type::MonoSlam && est.local_maps) {
+        // MonoSLAM in bounded local maps (docs/localmaps.md); map 0 holds the known target.
+        slam::LocalMapsOptions lo = *est.local_maps;
+        lo.filter = est.monoslam;
+        slam::Rng init_rng(scenario.seed, run, "filter_init");
+        auto filter = std::make_unique<slam::LocalMapsEstimator>(scenario.camera.intrinsics, lo,
+                                                                 initialCamera(est, truth.camera(), init_rng));
+        addKnownTarget(*filter, scenario, truth, init_rng);
+        setup.truth_hooks = {"initial_state"};
+        setup.estimates_camera = true;
+        setup.estimator = std::move(filter);
+        break;
+      }
       const bool classify = est.type == Type::MonoSlamBot;
       const bool trackers_on = *est.trackers.enabled;
       slam::MonoSlamBotEstimatorOptions eo;

@@ -6,6 +6,7 @@
 
 #include "sim/estimation_run.hpp"
 #include "sim/estimator_factory.hpp"
+#include "sim/local_maps_output.hpp"
 #include "sim/planar/planar_run.hpp"
 #include "sim/run_source.hpp"
 #include "sim/simulated_run.hpp"
@@ -133,6 +134,10 @@ RunResult runFromSource(const Scenario& scenario, RunSource& source, const RunOp
       r.final_landmark_speed.push_back(y.tail<3>().norm());
     }
   }
+  // Local maps: the global map at the end, scored (the estimator may sit behind the image stage).
+  const slam::Estimator& core = setup.image_stage ? setup.image_stage->inner() : est;
+  if (const auto* lm = dynamic_cast<const slam::LocalMapsEstimator*>(&core); lm && !est.health().diverged)
+    r.local_maps = scoreLocalMaps(*lm, source, r.frames, r.truth);
   r.seconds = est.seconds();
   if (image) {
     for (const auto& [id, t] : image->tracks()) r.image_tracks.push_back({id, t});

@@ -14,6 +14,7 @@
 #include "slam/classify/feature_classifier.hpp"
 #include "slam/frontend/feature_frontend.hpp"
 #include "slam/geometry/pinhole.hpp"
+#include "slam/localmaps/local_maps_options.hpp"
 #include "slam/monoslam/monoslam.hpp"
 #include "slam/monoslambot/monoslambot.hpp"
 #include "slam/planar/bailey_loop.hpp"
@@ -280,6 +281,10 @@ struct EstimatorConfig {
   /// consistency_window); unset: 8 for `monoslambot` (sim::resolveEstimatorConfig), off for
   /// the other types.
   std::optional<int> consistency_window;
+  /// `monoslam` only: MonoSLAM in bounded local maps with a global map (YAML
+  /// estimator.local_maps: {method: joined | base_frames, max_features: N}; docs/localmaps.md).
+  /// Its `filter` member is not read: the factory takes it from `monoslam`. Unset: one map.
+  std::optional<slam::LocalMapsOptions> local_maps;
   /// `dead_reckoning`: frames at the start whose known-target measurements are fused (YAML
   /// estimator.dead_reckoning.target_frames; typical 30).
   int dead_reckoning_target_frames = 30;

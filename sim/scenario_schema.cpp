@@ -698,6 +698,19 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
     }
     v->finish();
   }
+  if (auto lm = r.section("local_maps")) {
+    if (e.type != T::MonoSlam)
+      lm->diag().error(r.get("local_maps").Mark(), r.at("local_maps"),
+                       "local maps are for estimator type 'monoslam' (every feature mapped); MonoSLAMBOT's "
+                       "classification does not gate them yet");
+    slam::LocalMapsOptions o;
+    using M = slam::LocalMapsOptions::Method;
+    lm->choice<M>("method", o.method, {{"joined", M::Joined}, {"base_frames", M::BaseFrames}}, Need::Required);
+    lm->integer("max_features", o.max_features, 4, Need::Required, kMaxLandmarks);
+    lm->number("fuse_gate_probability", o.fuse_gate_probability, exclusive(0, 1));
+    lm->finish();
+    e.local_maps = o;
+  }
   if (auto dr = r.section("dead_reckoning")) {
     dr->integer("target_frames", e.dead_reckoning_target_frames, 0);
     dr->finish();

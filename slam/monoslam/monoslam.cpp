@@ -358,6 +358,21 @@ void MonoSlam::initialiseFeatures(const Frame& frame, const std::vector<Eigen::V
   report_.added = added;
 }
 
+void MonoSlam::restartCamera(double t, const Vec13& x, const Mat13& P) {
+  const StateBlock& b = state_.block(camera_block_);
+  state_.segment(camera_block_) = x;
+  auto Pm = state_.P();
+  Pm.middleRows(b.offset, b.size).setZero();
+  Pm.middleCols(b.offset, b.size).setZero();
+  Pm.block(b.offset, b.offset, b.size, b.size) = 0.5 * (P + P.transpose());
+  t_ = t;
+}
+
+BlockId MonoSlam::featureBlock(int id) const {
+  const auto it = features_.find(id);
+  return it == features_.end() ? -1 : it->second.block;
+}
+
 CameraEstimate MonoSlam::camera() const {
   CameraEstimate c;
   c.t = t_;

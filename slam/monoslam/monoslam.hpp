@@ -172,6 +172,13 @@ class MonoSlam {
   void poseClones(const std::vector<int>& handles, std::vector<SE3>* poses, Eigen::MatrixXd* P) const;
   int poseCloneCount() const { return static_cast<int>(clones_.size()); }
 
+  /// Local maps (slam/localmaps/): start the camera again at time t with the 13-state x and
+  /// covariance P, uncorrelated with the map (its cross-covariances are set to zero).
+  void restartCamera(double t, const Vec13& x, const Mat13& P);
+  /// The camera's block in state(), and feature id's (-1 for an id not in the map).
+  BlockId cameraBlock() const { return camera_block_; }
+  BlockId featureBlock(int id) const;
+
   CameraEstimate camera() const;
   /// The map's features, suspended ones left out (they are not fused; MonoSLAMBOT is
   /// deciding whether they belong to the map).
