@@ -6,7 +6,9 @@
 # per-frame cost stays flat where one full EKF's grows with the map (tools/bench/
 # bench_localmaps.cpp). The estimator section runs map joining with 100 features per local
 # map; `--set estimator.local_maps.method=base_frames` gives the other global map, and
-# removing the section (a scenario copy) the one full EKF.
+# removing the section (a scenario copy) the one full EKF. Measured (docs/localmaps.md sec. 8):
+# looking along the corridor MonoSLAM drifts in scale; over the first 40 s one full EKF (400
+# features) reaches 0.33 m position RMSE, the local maps 4.5 m.
 name: corridor_loop
 duration: 110.0
 seed: 1

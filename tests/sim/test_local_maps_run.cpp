@@ -5,6 +5,9 @@
 // schema's refusals.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -138,4 +141,35 @@ TEST_CASE("the scenario schema checks estimator.local_maps", "[localmaps][unit]"
   CHECK(errors({"estimator.local_maps={method: joined}"}).find("max_features") != std::string::npos);
   CHECK(errors({"estimator.local_maps={method: joint, max_features: 50}"}).find("did you mean 'joined'") != std::string::npos);
   CHECK(errors({"estimator.local_maps={method: joined, max_features: 2}"}).find("max_features") != std::string::npos);
+}
+
+TEST_CASE("corridor_loop: local maps close along the corridor and the run folder has the global map files",
+          "[localmaps][scenario]") {
+  // The first 16 s of scenarios/corridor_loop.yaml (joined, 100 features a map; seed 1, run 0):
+  // at least two maps close, the current map never exceeds 100 features, and the three files
+  // of the global map are written with one row per base frame, feature and local-map feature.
+  const sim::Scenario s = load("corridor_loop.yaml", {"duration=16"});
+  const sim::RunResult r = sim::runEstimator(s, {});
+  REQUIRE_FALSE(r.diverged);
+  REQUIRE(r.local_maps);
+  CHECK(r.local_maps->maps.size() >= 3);
+  for (const sim::FrameMetrics& m : r.frames) CHECK(m.landmarks <= 100);
+  const std::string dir = std::filesystem::temp_directory_path().string() + "/slambot_test_localmaps_run";
+  std::filesystem::remove_all(dir);
+  sim::writeRunDirectory(s, r, dir, false);
+  auto lines = [&](const std::string& f) {
+    std::ifstream in(dir + "/" + f);
+    int n = 0;
+    for (std::string l; std::getline(in, l);) ++n;
+    return n - 1;  // header
+  };
+  CHECK(lines("global_base_frames.csv") == static_cast<int>(r.local_maps->base_frames.size()));
+  CHECK(lines("global_features.csv") == static_cast<int>(r.local_maps->features.size()));
+  std::size_t local = 0;
+  for (const auto& m : r.local_maps->maps) local += m.summary.ids.size();
+  CHECK(lines("local_maps.csv") == static_cast<int>(local));
+  std::ifstream sj(dir + "/summary.json");
+  const std::string text((std::istreambuf_iterator<char>(sj)), std::istreambuf_iterator<char>());
+  CHECK(text.find("\"local_maps\"") != std::string::npos);
+  std::filesystem::remove_all(dir);
 }
