@@ -324,6 +324,15 @@ def load_run(folder):
             raise BadInput("%s:%d: '%s'; expected decision static, moving or undecided and truth static or moving" %
                            (cls_path, bad[0][0] + 2, bad[0][1]))
         run["classification"] = cl
+    # Local maps (estimator.local_maps): the global map's base frames and features.
+    run["local_maps"] = None
+    bf_path = os.path.join(folder, "global_base_frames.csv")
+    gf_path = os.path.join(folder, "global_features.csv")
+    if os.path.isfile(bf_path) and os.path.isfile(gf_path):
+        bf = read_csv(bf_path, ["index", "tx", "ty", "c11", "c12", "c22", "true_tx", "true_ty"])
+        gf = read_csv(gf_path, ["id", "map", "known", "x", "y", "cov_xx", "cov_xy", "cov_yy", "true_x", "true_y"])
+        run["local_maps"] = {"base": {k: np.array(v) for k, v in bf.items()},
+                             "features": {k: np.array(v) for k, v in gf.items()}}
     pairs = match_times(run["est"][:, 0], run["truth"][:, 0])
     if len(pairs) == 0:
         raise BadInput("%s: no pose at the times of %s; expected the same frame times" %
@@ -721,6 +730,42 @@ def plot_top_view(run, plt):
     ax.set_title(_title(run, "Top view (world x-y)") + "\n" + note, fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8, framealpha=0.85)
+    fig.tight_layout()
+    return fig
+
+
+def plot_local_maps(run, plt):
+    """Top view of the global map of a local-map run (docs/localmaps.md): the true and estimated
+    camera paths, each base frame with its 3-sigma position ellipse, and the global map's
+    features in the world frame coloured by the local map they came from."""
+    import numpy as np
+    B, F = run["local_maps"]["base"], run["local_maps"]["features"]
+    truth, est = run["truth"], run["est"]
+    fig, ax = plt.subplots(figsize=(9, 8))
+    ax.plot(truth[:, 1], truth[:, 2], color="black", lw=1.2, label="true camera path")
+    ax.plot(est[:, 1], est[:, 2], color="tab:blue", lw=1.0, ls="--", label="estimated camera path")
+    cmap = plt.get_cmap("tab10")
+    maps = F["map"].astype(int) if F["map"].size else np.zeros(0, dtype=int)
+    use = F["known"] == 0
+    sc = ax.scatter(F["x"][use], F["y"][use], c=[cmap(m % 10) for m in maps[use]], s=6, alpha=0.8)
+    ax.scatter([], [], color="gray", s=6, label="global map features (colour: local map)")
+    for i in range(B["index"].size):
+        ex, ey = _ellipse_xy(B["tx"][i], B["ty"][i], B["c11"][i], B["c12"][i], B["c22"][i])
+        color = cmap(int(B["index"][i]) % 10)
+        ax.plot(B["tx"][i], B["ty"][i], "s", color=color, ms=5)
+        if np.all(np.isfinite(ex)):
+            ax.plot(ex, ey, color=color, lw=1.0)
+        ax.annotate("B%d" % int(B["index"][i]), (B["tx"][i], B["ty"][i]), fontsize=7, xytext=(3, 3),
+                    textcoords="offset points")
+    ax.plot(B["true_tx"], B["true_ty"], "x", color="black", ms=5, label="true base frames")
+    ax.plot([], [], "s", color="gray", ms=5, label="base frames, 3-sigma position ellipses")
+    _draw_world(ax, run.get("world"))
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(_title(run, "global map of %s local maps (%d base frames, %d features)" %
+                        (run["summary"].get("local_maps", {}).get("method", "?"), B["index"].size, int(use.sum()))))
     fig.tight_layout()
     return fig
 
@@ -1505,6 +1550,8 @@ def main(argv):
                        ("pose_errors", plot_pose_errors(data, plt))]
             if data.get("classification") is not None and data["classification"]["id"].size:
                 figures.append(("classification", plot_classification(data, plt)))
+            if data.get("local_maps") is not None:
+                figures.append(("local_maps", plot_local_maps(data, plt)))
         written = write_all(figures, out_dir, plt)
     except OSError as e:
         sys.stderr.write("slambot plot: %s\n" % e)
