@@ -8,7 +8,9 @@
 // corridor, looking along it, with points on both side walls every 0.25 m; a point is
 // measured when it is between 0.5 m and 12 m ahead and inside the image. Setting up 50 maps
 // takes a few thousand frames, which are not timed; each timed iteration is the next frame
-// (closings and joinings in the timed frames are counted: the cost is amortised).
+// (closings and joinings in the timed frames are counted: the cost is amortised). The series
+// "<method>_local" is the local filter's share of the same frames (wall time inside
+// LocalMapsEstimator less the global level's).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Dense>
@@ -126,6 +128,7 @@ void BM_LocalMapsFrame(benchmark::State& state) {
   }
   int frames = 0;
   const int closed_at_start = est.localMapCount() - 1;
+  const double local0 = est.seconds() - est.globalSeconds();
   double worst_us = 0.0;
   for (auto _ : state) {
     state.PauseTiming();  // the measurement generation is not the filter's
@@ -140,6 +143,8 @@ void BM_LocalMapsFrame(benchmark::State& state) {
     ++frames;
   }
   state.counters["closed_maps"] = closed_at_start;
+  // The local filter's share: the estimator's time less the global level's (closing, joining).
+  state.counters["local_us"] = frames ? 1e6 * (est.seconds() - est.globalSeconds() - local0) / frames : 0.0;
   state.counters["closed_at_end"] = est.localMapCount() - 1;
   state.counters["worst_frame_us"] = worst_us;
   state.counters["current_features"] = est.currentFeatures();
@@ -189,8 +194,11 @@ class FitReporter : public benchmark::ConsoleReporter {
       const std::string label = r.report_label;
       if (label == "full_ekf")
         rows_.push_back({label, r.counters.at("features"), r.counters.at("features"), us});
-      else
+      else {
         rows_.push_back({label, r.counters.at("closed_maps"), r.counters.at("global_features"), us});
+        rows_.push_back({label + "_local", r.counters.at("closed_maps"), r.counters.at("global_features"),
+                         r.counters.at("local_us")});
+      }
     }
   }
   void Finalize() override {
