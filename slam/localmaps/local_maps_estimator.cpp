@@ -42,6 +42,7 @@ LocalMapsEstimator::LocalMapsEstimator(const Pinhole& cam, const LocalMapsOption
   m.filter = std::make_unique<MonoSlam>(cam_, localOptions(), init);
   m.record.index = 0;
   m.record.base = 0;
+  m.start_g = init.T_wc.t;  // B_0 is the world frame; map 0's area is around where the camera started
   maps_.push_back(std::move(m));
 }
 
@@ -101,6 +102,7 @@ void LocalMapsEstimator::openMap(int base, int frame, double t, const Vec13& x, 
   m.record.index = static_cast<int>(maps_.size());
   m.record.base = base;
   m.record.opened_frame = frame;
+  m.start_g = global_.baseFramePose(base).t;
   maps_.push_back(std::move(m));
   current_ = static_cast<int>(maps_.size()) - 1;
 }
@@ -111,7 +113,7 @@ void LocalMapsEstimator::maybeClose(int frame, double t) {
   const CameraEstimate c = cur.filter->camera();  // in the map's base frame
   const SE3 T_gb = baseOf(current_);
   const Vec3 c_g = act(T_gb, c.T_wc.t);
-  const double dist = (c_g - T_gb.t).norm();
+  const double dist = (c_g - cur.start_g).norm();
   const bool base_frames = options_.method == LocalMapsOptions::Method::BaseFrames;
   // base_frames: a map the camera came back to is kept while the camera is within its area.
   if (base_frames && cur.radius >= 0.0 && dist <= cur.radius) return;
@@ -139,7 +141,7 @@ void LocalMapsEstimator::maybeClose(int frame, double t) {
   double best_d = std::numeric_limits<double>::infinity();
   for (std::size_t j = 0; j < maps_.size(); ++j) {
     if (static_cast<int>(j) == current_ || maps_[j].radius < 0.0) continue;
-    const double d = (c_g - baseOf(static_cast<int>(j)).t).norm();
+    const double d = (c_g - maps_[j].start_g).norm();
     if (d < maps_[j].radius && d < best_d) best = static_cast<int>(j), best_d = d;
   }
   if (best >= 0) {

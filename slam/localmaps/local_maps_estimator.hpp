@@ -80,7 +80,8 @@ class LocalMapsEstimator : public Estimator {
   struct Map {
     std::unique_ptr<MonoSlam> filter;  // kept for base_frames; released after joining
     LocalMapRecord record;
-    double radius = -1.0;  // base_frames: camera distance from its base frame when it was first closed
+    double radius = -1.0;  // base_frames: camera distance from `start_g` when it was first closed
+    Vec3 start_g = Vec3::Zero();  // the camera's global position when the map was opened (B_i's; map 0: the first camera's)
   };
   MonoSlamOptions localOptions() const;
   SE3 baseOf(int map) const { return global_.baseFramePose(maps_[static_cast<std::size_t>(map)].record.base); }

@@ -50,7 +50,8 @@ TEST_CASE("joined local maps on the static room: maps close, the camera stays on
   // room_static cut to 12 s (360 frames), 30 features per local map, seed 1, run 0. A camera
   // composed wrongly with its base frame, or a base frame's covariance left out, shows up as a
   // pose NEES in the hundreds after the first closing; the orbit sees features again from
-  // the next map, so some are fused.
+  // the next map, so some are fused. The position error bound (0.3 m) is loose: the local maps
+  // after the first drift in scale (docs/localmaps.md sec. 8), a wrong composition is metres off.
   const sim::Scenario s = load("room_static.yaml", {"duration=12", "estimator.local_maps={method: joined, max_features: 30}"});
   const sim::RunResult r = sim::runEstimator(s, {});
   REQUIRE_FALSE(r.diverged);
@@ -68,7 +69,7 @@ TEST_CASE("joined local maps on the static room: maps close, the camera stays on
   INFO("mean pose NEES after frame " << first_close << ": " << f.mean_pose_nees << " over " << f.frames
                                      << " frames; largest position error " << f.max_position_error << " m");
   CHECK(f.mean_pose_nees < 20.0);
-  CHECK(f.max_position_error < 0.1);
+  CHECK(f.max_position_error < 0.3);
   int fused = 0;
   for (const auto& g : lm.features) fused += g.maps_seen > 1;
   CHECK(fused > 0);
@@ -102,7 +103,7 @@ TEST_CASE("base-frame local maps on the static room: the chain grows and the cam
   const Figures f = figures(r, std::max(first_close, 0));
   INFO("mean pose NEES " << f.mean_pose_nees << ", largest position error " << f.max_position_error);
   CHECK(f.mean_pose_nees < 20.0);
-  CHECK(f.max_position_error < 0.1);
+  CHECK(f.max_position_error < 0.3);
   // Each later base frame's covariance grows along the chain (it contains its parent's).
   for (std::size_t i = 1; i < lm.base_frames.size(); ++i) {
     const auto& b = lm.base_frames[i];

@@ -190,7 +190,9 @@ class FitReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
       if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
-      const double us = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e6;
+      // CPU time: the machine is shared, and the wall time of a frame then includes waiting for a
+      // core (both are in the table above).
+      const double us = r.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e6;
       const std::string label = r.report_label;
       if (label == "full_ekf")
         rows_.push_back({label, r.counters.at("features"), r.counters.at("features"), us});
@@ -206,11 +208,11 @@ class FitReporter : public benchmark::ConsoleReporter {
     double base = 0.0;
     for (const Row& r : rows_)
       if (r.series == "full_ekf" && r.size == 100) base = r.frame_us;
-    std::printf("\n%-12s %12s %16s %14s %12s\n", "series", "maps|feats", "total features", "frame [us]",
+    std::printf("\n%-18s %12s %16s %14s %12s\n", "series", "maps|feats", "total features", "CPU/frame [us]",
                 "/ baseline");
     std::map<std::string, std::vector<Row>> by;
     for (const Row& r : rows_) {
-      std::printf("%-12s %12.0f %16.0f %14.1f %12.3f\n", r.series.c_str(), r.size, r.features, r.frame_us,
+      std::printf("%-18s %12.0f %16.0f %14.1f %12.3f\n", r.series.c_str(), r.size, r.features, r.frame_us,
                   base > 0 ? r.frame_us / base : NAN);
       by[r.series].push_back(r);
     }
