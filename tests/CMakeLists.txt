@@ -38,5 +38,9 @@ if(SLAMBOT_PYTHON)
   set_tests_properties(python_bindings python_example_results PROPERTIES
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SLAMBOT_SOURCE=${CMAKE_SOURCE_DIR}")
 endif()
+# The growth-exponent plot of benchmark files (tools/plot/bench_scaling.py, docs/plots.md).
+add_test(NAME bench_scaling_plot
+  COMMAND /usr/bin/python3 -m unittest -v tests/tools/test_bench_scaling.py
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 # The media plugin (render/gl/media_plugin.hpp) is loaded by the verbs that need it and no other.
 add_test(NAME media_plugin_loading COMMAND ${CMAKE_SOURCE_DIR}/tools/check_media_loading $<TARGET_FILE:slambot>)
