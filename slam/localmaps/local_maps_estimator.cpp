@@ -27,6 +27,17 @@ Mat13 cameraCovariance(const Eigen::Vector4d& q, const Mat6& P_pose, const Mat6&
 
 // Rates [v ; omega] of a camera whose map frame turns by R_new_old: v is in the map frame,
 // omega in the camera's (unchanged).
+// a += b, counter by counter.
+void addCounts(FeatureInitCounts* a, const FeatureInitCounts& b) {
+  a->valid = a->valid || b.valid;
+  a->started += b.started;
+  a->lost_in_init += b.lost_in_init;
+  a->given_up += b.given_up;
+  a->converted += b.converted;
+  a->first_updates += b.first_updates;
+  a->first_update_frames += b.first_update_frames;
+}
+
 void rotateRates(const Mat3& R_new_old, Vec13* x, const Mat6& P_rates, Mat6* P_out) {
   x->segment<3>(CameraStateIndex::v) = R_new_old * x->segment<3>(CameraStateIndex::v);
   Mat6 J = Mat6::Identity();
@@ -127,6 +138,7 @@ void LocalMapsEstimator::maybeClose(int frame, double t) {
     cur.record.summary = summariseLocalMap(*cur.filter);
     int nb = 0;
     last_join_ = global_.join(cur.record.base, cur.record.summary, frame, t, options_.fuse_gate_probability, &nb);
+    addCounts(&released_init_, cur.filter->report().init);  // its features' initialisation stays counted
     cur.filter.reset();  // joined: the global map holds it now
     // The new map starts at the camera: zero pose covariance; the rates turn into its frame.
     const Mat3 R_bc = c.T_wc.R;
@@ -221,6 +233,11 @@ std::vector<LandmarkEstimate> LocalMapsEstimator::landmarks() const {
 EstimatorFrameReport LocalMapsEstimator::frameReport() const {
   EstimatorFrameReport r;
   addMapReport(maps_[static_cast<std::size_t>(current_)].filter->report(), &r);
+  // Feature initialisation is counted over the whole run: every map's, the released ones too
+  // (a feature started again in a new map counts again: it is initialised again there).
+  r.init = released_init_;
+  for (const Map& m : maps_)
+    if (m.filter) addCounts(&r.init, m.filter->report().init);
   return r;
 }
 

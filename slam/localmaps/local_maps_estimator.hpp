@@ -96,6 +96,7 @@ class LocalMapsEstimator : public Estimator {
   int current_ = 0;
   std::set<int> known_;
   JoinReport last_join_;
+  FeatureInitCounts released_init_;  // feature_init counters of the maps released after joining
   int last_frame_ = 0;  // index of the last frame processed
   double global_seconds_ = 0.0;
 };

@@ -83,6 +83,16 @@ TEST_CASE("joined local maps on the static room: maps close, the camera stays on
   CHECK(sum / n < 30.0);
   // The per-frame map is the current local map only: bounded by max_features.
   for (const sim::FrameMetrics& m : r.frames) CHECK(m.landmarks <= 30);
+  // feature_init counts every map's initialisations, the joined (released) maps' too: each
+  // closed map reached 30 mapped features, all started in it but map 0's 10 target points.
+  int closed = 0;
+  for (const auto& m : lm.maps) closed += m.closed_frame >= 0;
+  const slam::FeatureInitCounts& init = r.feature_init;
+  INFO("closed maps " << closed << ", features started " << init.started << ", first updates " << init.first_updates);
+  REQUIRE(init.valid);
+  CHECK(init.started >= 20 + 30 * (closed - 1));
+  CHECK(init.first_updates <= init.started);
+  CHECK(init.first_updates >= 20 + 30 * (closed - 1) - init.lost_in_init);
 }
 
 TEST_CASE("base-frame local maps on the static room: the chain grows and the camera follows it",
