@@ -1,6 +1,7 @@
 #include "sim/estimation_run.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -91,6 +92,43 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
                          {"mean_frames_to_first_update",
                           c.first_updates > 0 ? nlohmann::json(static_cast<double>(c.first_update_frames) / c.first_updates)
                                               : nlohmann::json(nullptr)}};
+  }
+  if (r.association) {
+    // Unknown data association of a planar EKF-SLAM run (docs/planar-slam.md, section 16),
+    // counted against the returns' true ids.
+    const slam::AssociationCounts& c = *r.association;
+    const long pole_returns = c.returns - c.clutter;
+    j["association"] = {
+        {"method", slam::associationMethodName(scenario.estimator.association.method)},
+        {"gate_probability", scenario.estimator.association.gate_probability},
+        {"joint_probability", scenario.estimator.association.joint_probability},
+        {"confirm_hits", scenario.estimator.association.confirm_hits},
+        {"confirm_scans", scenario.estimator.association.confirm_scans},
+        {"scans", c.scans},
+        {"returns", c.returns},
+        {"clutter", c.clutter},
+        {"paired", c.paired},
+        {"correct", c.correct},
+        {"wrong", c.wrong},
+        {"clutter_paired", c.clutter_paired},
+        {"new_landmarks", c.new_landmarks},
+        {"new_duplicates", c.new_duplicates},
+        {"new_clutter", c.new_clutter},
+        {"dropped", c.dropped},
+        {"dropped_clutter", c.dropped_clutter},
+        {"removed", c.removed},
+        {"removed_clutter", c.removed_clutter},
+        {"jcbb_nodes", c.nodes},
+        {"jcbb_node_limited_scans", c.node_limited},
+        // Mistakes: wrong pairings and clutter fused, over the pairings made.
+        {"mistake_rate", c.paired > 0 ? nlohmann::json(static_cast<double>(c.wrong + c.clutter_paired) / c.paired)
+                                      : nlohmann::json(nullptr)},
+        // A pole's returns not fused into its own landmark (wrong, duplicate or dropped), over its
+        // returns but the first ones, which start its landmark.
+        {"missed_rate", pole_returns > 0 ? nlohmann::json(static_cast<double>(pole_returns - c.correct -
+                                                                              (c.new_landmarks - c.new_duplicates - c.new_clutter)) /
+                                                          std::max(1L, pole_returns - (c.new_landmarks - c.new_duplicates - c.new_clutter)))
+                                         : nlohmann::json(nullptr)}};
   }
   j["frames"] = r.frames.size();
   j["frames_estimated"] = r.estimate.size();

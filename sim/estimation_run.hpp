@@ -22,6 +22,7 @@
 #include "slam/estimator/estimator.hpp"
 #include "slam/geometry/se3.hpp"
 #include "slam/localmaps/local_maps_estimator.hpp"
+#include "slam/planar/planar_estimator.hpp"
 
 namespace sim {
 
@@ -97,6 +98,8 @@ struct RunResult {
   std::vector<ClassifiedFeature> classification;  ///< every classification record, with its truth
   /// estimator.local_maps: the global map at the end (empty otherwise, or after divergence).
   std::optional<LocalMapsResult> local_maps;
+  /// Planar EKF-SLAM with estimator.association other than known: what the association did.
+  std::optional<slam::AssociationCounts> association;
   double seconds = 0.0;          ///< filter time (predict + update) of the whole run [s]; not deterministic
   bool image = false;            ///< sensor type `image`: the image_* members are filled
   std::vector<ImageMeasurementRecord> image_measurements;  ///< every front-end measurement

@@ -106,6 +106,7 @@ EstimatorSetup makePlanarEstimator(const Scenario& scenario, const EstimatorConf
   }
   o.fastslam = est.fastslam;
   o.observability_from = est.observability_from;
+  o.association = est.association;
   const auto* source = dynamic_cast<const PlanarRun*>(&truth);
   if (!source) throw std::invalid_argument("the planar filters run on the planar robot's simulation only");
   slam::Vec3 start;

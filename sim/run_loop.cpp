@@ -123,6 +123,8 @@ RunResult runFromSource(const Scenario& scenario, RunSource& source, const RunOp
 
   r.innovation_health = est.health().innovation;
   r.feature_init = est.frameReport().init;
+  if (const auto* planar = dynamic_cast<const slam::PlanarSlamEstimator*>(&est))
+    if (planar->associationCounts().valid) r.association = planar->associationCounts();
   if (r.classified) r.classification = scorer.classifications(est);
   if (r.camera_estimated && !est.health().diverged) {
     for (const slam::LandmarkEstimate& l : est.landmarks()) {

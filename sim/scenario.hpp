@@ -18,6 +18,7 @@
 #include "slam/monoslam/monoslam.hpp"
 #include "slam/monoslambot/monoslambot.hpp"
 #include "slam/planar/bailey_loop.hpp"
+#include "slam/planar/data_association.hpp"
 #include "slam/planar/fastslam.hpp"
 #include "slam/planar/huang_circle.hpp"
 #include "slam/vislam/vislam_ekf.hpp"
@@ -300,6 +301,9 @@ struct EstimatorConfig {
   /// Planar filters: the observability window's start [s] (YAML estimator.observability_from_s;
   /// negative: off). `slambot observe` sets it.
   double observability_from = -1.0;
+  /// Planar EKF-SLAM types: data association of the returns (YAML estimator.association;
+  /// default known: the returns' ids; docs/planar-slam.md, section 16).
+  slam::AssociationOptions association;
   /// Prior of the initial camera state, centred on a draw around the true state (stream
   /// "filter_init"), so that the filter starts consistent.
   double init_sigma_position = 1e-3;          ///< [m] (YAML: sigma_position_mm)

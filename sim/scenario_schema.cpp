@@ -653,6 +653,47 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
     f->finish();
   }
   r.number("observability_from_s", e.observability_from, atLeast(0));
+  {
+    // estimator.association: `known` for every estimator (the measurements' ids); the planar
+    // EKF-SLAM types also take `nn`, `jcbb` or a map {method, gate_probability, ...}.
+    const bool planar_ekf = e.type == T::EkfSlam || e.type == T::FejEkf || e.type == T::OcEkf;
+    const YAML::Node an = r.get("association");
+    slam::AssociationOptions& o = e.association;
+    using M = slam::AssociationMethod;
+    const std::vector<std::pair<std::string, M>> words = {
+        {"known", M::Known}, {"nn", M::NearestNeighbour}, {"jcbb", M::Jcbb}};
+    auto method = [&](const YAML::Node& n, const std::string& path) {
+      if (n.IsScalar())
+        for (const auto& w : words)
+          if (w.first == n.Scalar()) {
+            o.method = w.second;
+            if (w.second != M::Known && !planar_ekf)
+              r.diag().error(n.Mark(), path,
+                             "'" + w.first + "' association is for the planar EKF-SLAM types ekf_slam, fej_ekf and "
+                             "oc_ekf (ideal_ekf linearises at the true landmarks by id; robocentric_ekf and "
+                             "fastslam take known ids only; camera estimators associate by the measurements' "
+                             "ids: the projection sensor's or the image front end's)");
+            return;
+          }
+      r.diag().error(n.Mark(), path,
+                     std::string("expected ") + (planar_ekf ? "one of known, nn, jcbb" : "'known'") + "; got " +
+                         describe(n));
+    };
+    if (an.IsMap()) {
+      MapReader a(r.diag(), an, r.at("association"));
+      const YAML::Node m = a.get("method", Need::Required);
+      if (m.IsDefined()) method(m, a.at("method"));
+      a.number("gate_probability", o.gate_probability, exclusive(0, 1));
+      a.number("joint_probability", o.joint_probability, exclusive(0, 1));
+      int nodes = static_cast<int>(o.max_nodes);
+      if (a.integer("max_nodes", nodes, 1, Need::Optional, 100000000)) o.max_nodes = nodes;
+      a.integer("confirm_hits", o.confirm_hits, 1, Need::Optional, 1000);
+      a.integer("confirm_scans", o.confirm_scans, 1, Need::Optional, 100000);
+      a.finish();
+    } else if (an.IsDefined()) {
+      method(an, r.at("association"));
+    }
+  }
   if (auto v = r.section("vislam")) {
     slam::VislamOptions& o = e.vislam;
     using M = slam::VislamMode;
@@ -716,10 +757,6 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
     dr->integer("target_frames", e.dead_reckoning_target_frames, 0);
     dr->finish();
   }
-  std::string assoc = "known";
-  if (r.text("association", assoc) && assoc != "known")
-    r.diag().error(r.get("association").Mark(), r.at("association"),
-                   "expected 'known' (features are associated by their measurement ids: the projection sensor's or the image front end's), got '" + assoc + "'");
   slam::MonoSlamOptions& o = e.monoslam;
   using K = slam::LandmarkKind;
   std::string landmark_word;

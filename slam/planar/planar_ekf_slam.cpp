@@ -1,6 +1,7 @@
 #include "slam/planar/planar_ekf_slam.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -107,6 +108,38 @@ void PlanarEkfSlam::propagate(const Vec3& d, const Mat3& Q_d, const PlanarTruth*
   state_.propagateBlock(robot_, x_new, Phi, G * Q_d * G.transpose());
   propagated_pose_ = x_new;
   last_Phi_ = Phi;
+}
+
+bool PlanarEkfSlam::removeLandmark(int id) {
+  const auto it = landmarks_.find(id);
+  if (it == landmarks_.end()) return false;
+  state_.removeBlock(it->second.block);
+  landmarks_.erase(it);
+  landmark_order_.erase(std::find(landmark_order_.begin(), landmark_order_.end(), id));
+  return true;
+}
+
+Mat2 PlanarEkfSlam::measurementNoise() const {
+  return Vec2(options_.sigma_range * options_.sigma_range, options_.sigma_bearing * options_.sigma_bearing).asDiagonal();
+}
+
+void PlanarEkfSlam::predictAll(std::vector<Vec2>* z_hat, Eigen::MatrixXd* C) const {
+  const Vec3 x_R = pose();
+  const int L = static_cast<int>(landmark_order_.size());
+  const int n = state_.dim();
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(2 * L, n);
+  z_hat->assign(static_cast<std::size_t>(L), Vec2::Zero());
+  const int r0 = state_.block(robot_).offset;
+  for (int i = 0; i < L; ++i) {
+    const LandmarkSlot& slot = landmarks_.at(landmark_order_[static_cast<std::size_t>(i)]);
+    Mat23 H_R;
+    Mat2 H_L;
+    (*z_hat)[static_cast<std::size_t>(i)] = rangeBearing(x_R, state_.segment(slot.block), &H_R, &H_L);
+    H.block<2, 3>(2 * i, r0) = H_R;
+    H.block<2, 2>(2 * i, state_.block(slot.block).offset) = H_L;
+  }
+  *C = H * state_.P() * H.transpose();
+  *C = 0.5 * (*C + C->transpose());
 }
 
 UpdateReport PlanarEkfSlam::observe(const std::vector<RangeBearingObservation>& zs, const PlanarTruth* truth) {

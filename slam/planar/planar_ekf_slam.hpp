@@ -81,6 +81,18 @@ class PlanarEkfSlam {
   /// others are fused in one batch by ekfUpdate. truth: the true states now (Ideal only).
   UpdateReport observe(const std::vector<RangeBearingObservation>& z, const PlanarTruth* truth = nullptr);
 
+  /// What an association gate needs (slam/planar/data_association.hpp): for every landmark in
+  /// the state, in landmarkIds() order, the predicted measurement from the current estimate
+  /// and the joint covariance C = H P H^T of all of them (2L x 2L; H at the current estimate,
+  /// whatever the linearisation policy: association compares with the estimate).
+  void predictAll(std::vector<Vec2>* z_hat, Eigen::MatrixXd* C) const;
+  /// The measurement noise covariance diag(sigma_range^2, sigma_bearing^2).
+  Mat2 measurementNoise() const;
+
+  /// Remove a landmark from the state (its rows and columns: marginalised out). False for an
+  /// unknown id. Used for tentative landmarks that were never confirmed (clutter).
+  bool removeLandmark(int id);
+
   Linearisation linearisation() const { return options_.linearisation; }
   Vec3 pose() const;
   Mat3 poseCovariance() const;

@@ -1,5 +1,6 @@
 #include "slam/planar/planar_estimator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <variant>
@@ -43,6 +44,10 @@ void validate(const PlanarEstimatorOptions& o) {
     fail("sigma_turn_rate", "> 0 rad/s");
   if (o.vehicle == PlanarEstimatorOptions::Vehicle::Bicycle && !(o.sigma_steer > 0.0)) fail("sigma_steer", "> 0 rad");
   if (!o.initial_pose.allFinite()) fail("initial_pose", "finite values");
+  if (o.association.method != AssociationMethod::Known &&
+      (o.filter != PlanarEstimatorOptions::Filter::Ekf || o.linearisation == Linearisation::Ideal))
+    fail("association", "'known' for this filter (nearest-neighbour and JCBB association are built for the "
+                        "EKF-SLAM filters ekf_slam, fej_ekf and oc_ekf)");
 }
 
 }  // namespace
@@ -150,9 +155,13 @@ bool PlanarSlamEstimator::process(const SensorEvent& event) {
   if (!divergence_.empty()) return true;
   std::vector<RangeBearingObservation> z;
   z.reserve(scan->returns.size());
-  for (const RangeBearing& r : scan->returns) {
-    if (r.id < 0) continue;  // known association only: a return without an id is not used
-    z.push_back(RangeBearingObservation{r.id, Vec2(r.range, r.bearing)});
+  if (options_.association.method == AssociationMethod::Known) {
+    for (const RangeBearing& r : scan->returns) {
+      if (r.id < 0) continue;  // known association: a return without an id is not used
+      z.push_back(RangeBearingObservation{r.id, Vec2(r.range, r.bearing)});
+    }
+  } else {
+    associateScan(*scan, &z);
   }
   const int before = static_cast<int>(filter_->visit([](const auto& f) { return f.landmarkIds().size(); }));
   bool ok = true;
@@ -242,5 +251,68 @@ EstimatorHealth PlanarSlamEstimator::health() const {
 }
 
 void PlanarSlamEstimator::restartObservability() { window_restart_ = true; }
+
+void PlanarSlamEstimator::associateScan(const RangeBearingScan& scan, std::vector<RangeBearingObservation>* z) {
+  // Only the measured range and bearing go into the association; the true ids are read
+  // afterwards, to count what it did.
+  auto& ekf = std::get<PlanarEkfSlam>(filter_->f);
+  AssociationCounts& c = association_;
+  const AssociationOptions& ao = options_.association;
+  // Tentative landmarks whose confirmation window has passed without enough pairings go
+  // (in name order: deterministic).
+  std::vector<int> expired;
+  for (const auto& [name, t] : tentative_)
+    if (c.scans - t.first_scan >= ao.confirm_scans - 1) expired.push_back(name);  // c.scans: the scans before this one
+  std::sort(expired.begin(), expired.end());
+  for (int name : expired) {
+    ekf.removeLandmark(name);
+    ++c.removed;
+    if (origin_.at(name) < 0) ++c.removed_clutter;
+    origin_.erase(name);
+    tentative_.erase(name);
+  }
+  std::vector<Vec2> zs;
+  zs.reserve(scan.returns.size());
+  for (const RangeBearing& r : scan.returns) zs.emplace_back(r.range, r.bearing);
+  std::vector<Vec2> z_hat;
+  Eigen::MatrixXd C;
+  ekf.predictAll(&z_hat, &C);
+  const AssociationResult a = associate(zs, ekf.measurementNoise(), z_hat, C, options_.association);
+  const std::vector<int> names = ekf.landmarkIds();
+  c.valid = true;
+  ++c.scans;
+  c.nodes += a.nodes;
+  c.node_limited += a.node_limit ? 1 : 0;
+  for (std::size_t k = 0; k < zs.size(); ++k) {
+    const int truth_id = scan.returns[k].id;
+    const bool clutter = truth_id < 0;
+    ++c.returns;
+    c.clutter += clutter;
+    const int pick = a.landmark[k];
+    if (pick >= 0) {
+      const int name = names[static_cast<std::size_t>(pick)];
+      ++c.paired;
+      if (clutter) ++c.clutter_paired;
+      else if (origin_.at(name) == truth_id) ++c.correct;
+      else ++c.wrong;
+      const auto t = tentative_.find(name);
+      if (t != tentative_.end() && ++t->second.hits >= ao.confirm_hits) tentative_.erase(t);
+      z->push_back(RangeBearingObservation{name, zs[k]});
+    } else if (pick == AssociationResult::kNew) {
+      bool pole_mapped = false;
+      for (const auto& [n, o] : origin_) pole_mapped = pole_mapped || (!clutter && o == truth_id);
+      const int name = (!clutter && !origin_.count(truth_id)) ? truth_id : next_name_++;
+      origin_[name] = clutter ? -1 : truth_id;
+      if (ao.confirm_hits > 1) tentative_[name] = Tentative{c.scans, 1};
+      ++c.new_landmarks;
+      if (clutter) ++c.new_clutter;
+      else if (pole_mapped) ++c.new_duplicates;
+      z->push_back(RangeBearingObservation{name, zs[k]});
+    } else {
+      ++c.dropped;
+      c.dropped_clutter += clutter;
+    }
+  }
+}
 
 }  // namespace slam

@@ -9,14 +9,41 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "slam/estimator/estimator.hpp"
+#include "slam/planar/data_association.hpp"
 #include "slam/planar/fastslam.hpp"
 #include "slam/planar/planar_ekf_slam.hpp"
 #include "slam/planar/planar_observability.hpp"
 
 namespace slam {
+
+/// What unknown data association did over a run (docs/planar-slam.md, section 16), counted
+/// against the returns' true ids, which the association itself never reads. A landmark the
+/// filter creates is named after the true id of the return that started it when no landmark
+/// has that name yet (a clutter return or a second landmark of one pole gets a name from
+/// 1000000 on, which the scorer finds no truth for); `origin` below is that return's true id.
+struct AssociationCounts {
+  bool valid = false;      ///< set when association is not `known`
+  long scans = 0;          ///< scans associated
+  long returns = 0;        ///< returns in them (clutter included)
+  long clutter = 0;        ///< of which clutter (no true id)
+  long paired = 0;         ///< returns paired with a landmark of the map
+  long correct = 0;        ///< of those, with one whose origin is the return's pole
+  long wrong = 0;          ///< of those, a pole's return with another pole's (or clutter's) landmark
+  long clutter_paired = 0; ///< of those, clutter fused into a landmark
+  long new_landmarks = 0;  ///< returns that started a landmark
+  long new_duplicates = 0; ///< of those, a pole that already had a landmark (a missed pairing)
+  long new_clutter = 0;    ///< of those, clutter
+  long dropped = 0;        ///< returns left unpaired but compatible with some landmark (not used)
+  long dropped_clutter = 0;///< of those, clutter
+  long removed = 0;        ///< tentative landmarks removed unconfirmed (AssociationOptions::confirm_hits)
+  long removed_clutter = 0;///< of those, started by clutter
+  long nodes = 0;          ///< JCBB search nodes over the run
+  long node_limited = 0;   ///< scans whose JCBB search stopped at max_nodes
+};
 
 struct PlanarEstimatorOptions {
   enum class Filter { Ekf, Robocentric, FastSlam };
@@ -45,6 +72,10 @@ struct PlanarEstimatorOptions {
   /// used are stacked over the landmarks in the state then (PlanarObservabilityWindow);
   /// negative: off.
   double observability_from = -1.0;
+  /// Data association of the returns (Filter::Ekf with a linearisation other than Ideal, whose
+  /// truth Jacobians need true ids): `Known` takes the returns' ids and ignores clutter;
+  /// NearestNeighbour and Jcbb use no id (slam/planar/data_association.hpp).
+  AssociationOptions association;
 };
 
 /// The truth an Ideal filter linearises at: the true pose at time t (false: none there), and
@@ -76,11 +107,16 @@ class PlanarSlamEstimator : public Estimator {
   /// Close the current window: a new one starts at the next scan, over the landmarks in the
   /// state then (Filter::Ekf; the others record no Jacobians).
   void restartObservability();
+  /// The association's counts so far (valid only with an association other than known).
+  const AssociationCounts& associationCounts() const { return association_; }
 
  private:
   struct Filter;  // the filter behind, one of the three
   void propagateTo(double t);
   PlanarTruth truthAt(double t, bool* ok) const;
+  /// Unknown association: pair the scan's returns with the map's landmarks (or new ones) by
+  /// options_.association, count the outcome against the true ids.
+  void associateScan(const RangeBearingScan& scan, std::vector<RangeBearingObservation>* z);
 
   PlanarEstimatorOptions options_;
   std::string name_;
@@ -93,6 +129,14 @@ class PlanarSlamEstimator : public Estimator {
   std::string divergence_;
   std::unique_ptr<PlanarObservabilityWindow> window_;
   bool window_restart_ = false;
+  AssociationCounts association_;
+  std::unordered_map<int, int> origin_;  // landmark name -> true id of the return that started it (-1 clutter)
+  int next_name_ = 1000000;              // names of landmarks whose return's true id is taken or absent
+  struct Tentative {
+    long first_scan = 0;
+    int hits = 1;
+  };
+  std::unordered_map<int, Tentative> tentative_;  // unconfirmed landmarks by name
 };
 
 }  // namespace slam
