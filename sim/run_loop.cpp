@@ -141,7 +141,9 @@ RunResult runFromSource(const Scenario& scenario, RunSource& source, const RunOp
   const slam::Estimator& core = setup.image_stage ? setup.image_stage->inner() : est;
   if (const auto* lm = dynamic_cast<const slam::LocalMapsEstimator*>(&core); lm && !est.health().diverged)
     r.local_maps = scoreLocalMaps(*lm, source, r.frames, r.truth);
-  r.seconds = est.seconds();
+  // The filter's own time: in image mode `est` is the image stage, whose front end is timed
+  // apart (frontend_seconds), and the filter behind it keeps its own clock.
+  r.seconds = core.seconds();
   if (image) {
     for (const auto& [id, t] : image->tracks()) r.image_tracks.push_back({id, t});
     r.render_seconds = image->renderSeconds();

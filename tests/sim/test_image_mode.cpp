@@ -110,6 +110,11 @@ TEST_CASE("room_static from images: ids, truth, determinism, camera tracked", "[
   CHECK(a.final_landmarks.size() >= 20);  // 10 known target points and one new feature a frame while few match
   for (const auto& l : a.final_landmarks) CHECK((l.known || l.id >= sim::kImageFeatureIdBase));
   CHECK(a.frames.back().error_position < 0.03);
+  // timing.json's three clocks are all running: the filter behind the image stage keeps its
+  // own (it read 0 when the stage's unused clock was reported), the front end and the renderer theirs.
+  CHECK(a.seconds > 0.0);
+  CHECK(a.frontend_seconds > 0.0);
+  CHECK(a.render_seconds > 0.0);
   // Same scenario, seed and binary: the same numbers.
   const sim::RunResult b = sim::runEstimator(s, sim::RunOptions{});
   REQUIRE(b.image_measurements.size() == a.image_measurements.size());
