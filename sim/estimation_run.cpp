@@ -93,6 +93,24 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
                           c.first_updates > 0 ? nlohmann::json(static_cast<double>(c.first_update_frames) / c.first_updates)
                                               : nlohmann::json(nullptr)}};
   }
+  if (scenario.planar && scenario.planar->course == PlanarConfig::Course::BaileyLoop) {
+    // Who drove the truth and how well it followed the course (docs/planar-slam.md sec. 15.7).
+    const PlanarConfig& p = *scenario.planar;
+    const CourseDrive& d = p.drive;
+    nlohmann::json dj = {{"type", p.driver == PlanarConfig::Driver::PurePursuit ? "pure_pursuit" : "waypoints"},
+                         {"duration_s", d.duration},
+                         {"path_length_m", d.path_length},
+                         {"distance_m", d.distance},
+                         {"lap_time_s", d.lap_time >= 0.0 ? nlohmann::json(d.lap_time) : nlohmann::json(nullptr)},
+                         {"cross_track_rms_m", d.cross_track_rms},
+                         {"cross_track_max_m", d.cross_track_max}};
+    if (p.driver == PlanarConfig::Driver::PurePursuit)
+      dj["pursuit"] = {{"lookahead_m", p.pursuit.lookahead},
+                       {"max_speed", p.pursuit.max_speed},
+                       {"min_speed", p.pursuit.min_speed},
+                       {"max_lateral_acc", p.pursuit.max_lateral_acc}};
+    j["driver"] = dj;
+  }
   if (r.association) {
     // Unknown data association of a planar EKF-SLAM run (docs/planar-slam.md, section 16),
     // counted against the returns' true ids.

@@ -18,6 +18,7 @@
 #include "slam/monoslam/monoslam.hpp"
 #include "slam/monoslambot/monoslambot.hpp"
 #include "slam/planar/bailey_loop.hpp"
+#include "sim/planar/pure_pursuit.hpp"
 #include "slam/planar/data_association.hpp"
 #include "slam/planar/fastslam.hpp"
 #include "slam/planar/huang_circle.hpp"
@@ -364,6 +365,14 @@ struct PlanarConfig {
     double pole_radius = 0.1;                 ///< [m]
   };
   std::optional<Sensor> sensor;
+  /// bailey_loop: who steers the truth (YAML robot.driver): Bailey's steering toward the
+  /// waypoints, or pure pursuit round the course path (robot.pursuit; sim/planar/pure_pursuit.hpp),
+  /// whose commands then go into bailey.commands. `drive`: the figures of the drive (lap time,
+  /// cross-track error) for either, computed when the scenario is loaded (commands left out).
+  enum class Driver { Waypoints, PurePursuit };
+  Driver driver = Driver::Waypoints;
+  PurePursuitOptions pursuit;
+  CourseDrive drive;
 };
 
 struct Scenario {

@@ -550,7 +550,7 @@ void readRobot(MapReader& r, PlanarConfig& p) {
       "sigma_speed_fraction", "sigma_turn_rate_deg", "sigma_range", "sigma_bearing_deg", "max_steer_deg",
       "max_steer_rate_deg", "wheelbase", "observe_every", "at_waypoint", "loops", "sigma_speed", "sigma_steer_deg",
       "unbiased_increment", "waypoints", "odometry_id", "range_bearing_id", "truth", "radius", "substeps", "walls",
-      "obstacles", "sensor"};
+      "obstacles", "sensor", "driver", "pursuit"};
   using C = PlanarConfig::Course;
   std::string course;
   if (!r.choice<C>("course", p.course, {{"huang_circle", C::HuangCircle}, {"bailey_loop", C::BaileyLoop}},
@@ -632,6 +632,22 @@ void readRobot(MapReader& r, PlanarConfig& p) {
     r.number("sigma_range", c.sigma_range, above(0));
     r.number("sigma_bearing_deg", c.sigma_bearing, above(0), Need::Optional, kDeg);
     r.boolean("unbiased_increment", c.unbiased_increment);
+    using D = PlanarConfig::Driver;
+    r.choice<D>("driver", p.driver, {{"waypoints", D::Waypoints}, {"pure_pursuit", D::PurePursuit}});
+    p.pursuit.max_speed = c.speed;  // the course speed unless robot.pursuit says otherwise
+    if (auto pp = r.section("pursuit")) {
+      if (p.driver != D::PurePursuit)
+        pp->diag().error(r.keyMark("pursuit"), r.at("pursuit"), "is used with driver: pure_pursuit only");
+      pp->number("lookahead", p.pursuit.lookahead, above(0));
+      pp->number("max_speed", p.pursuit.max_speed, above(0));
+      pp->number("min_speed", p.pursuit.min_speed, above(0));
+      pp->number("max_lateral_acc", p.pursuit.max_lateral_acc, above(0));
+      pp->number("search_window", p.pursuit.search_window, above(0));
+      if (!(p.pursuit.max_speed >= p.pursuit.min_speed))
+        pp->diag().error(pp->mark(), pp->at("max_speed"),
+                         "expected at least min_speed (" + fmt(p.pursuit.min_speed) + " m/s)");
+      pp->finish();
+    }
     readPoints2(r, "waypoints", "waypoints [x, y]", c.waypoints);
     if (r.has("waypoints") && c.waypoints.size() < 2)
       r.diag().error(r.get("waypoints").Mark(), r.at("waypoints"), "expected at least 2 waypoints [x, y]");
@@ -1005,8 +1021,21 @@ Scenario readScenario(Diagnostics& d, const YAML::Node& root, const std::string&
     if (d.empty() && !(s.duration / dt <= kMaxFrames))
       d.error(r->get("duration").Mark(), "duration", "gives more than " + fmt(kMaxFrames) + " scans");
     if (d.empty() && s.planar->course == PlanarConfig::Course::BaileyLoop) {
+      // The truth's commands and the drive's figures (robot.driver): pure pursuit's commands
+      // replace Bailey's steering; either way the lap time and cross-track error are measured.
+      PlanarConfig& p = *s.planar;
       try {
-        slam::BaileyLoopRun(s.planar->bailey, s.seed, 0);
+        if (p.driver == PlanarConfig::Driver::PurePursuit) {
+          p.drive = purePursuitCourse(p.bailey, p.pursuit);
+          p.bailey.commands = std::move(p.drive.commands);
+        }
+        const slam::BaileyLoopRun run(p.bailey, s.seed, 0);
+        if (p.driver == PlanarConfig::Driver::Waypoints) {
+          std::vector<slam::Vec2> u;
+          for (int k = 0; k < run.steps(); ++k) u.push_back(run.command(k));
+          p.drive = scoreCourse(p.bailey, u);
+        }
+        p.drive.commands.clear();
       } catch (const std::exception& e) {
         d.error(r->keyMark("robot"), "robot", std::string("the loop cannot be driven: ") + e.what());
       }

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "slam/planar/bicycle_motion.hpp"
+
 namespace sim {
 
 WaypointPath::WaypointPath(std::vector<slam::Vec2> points, bool closed) : points_(std::move(points)), closed_(closed) {
@@ -102,6 +104,82 @@ std::vector<DrivenPose> readDrivenPath(const std::string& path) {
     out.push_back(DrivenPose{v[0], slam::Vec3(v[1], v[2], v[8])});
   }
   return out;
+}
+
+WaypointPath baileyCoursePath(const slam::BaileyLoopConfig& c) {
+  std::vector<slam::Vec2> wp = {slam::Vec2::Zero()};
+  for (const slam::Vec2& p : c.waypoints.empty() ? slam::baileyExampleWaypoints() : c.waypoints) wp.push_back(p);
+  return WaypointPath(wp, true);
+}
+
+namespace {
+
+// Accumulates the course figures step by step.
+struct CourseMeter {
+  const WaypointPath& path;
+  double s = 0.0, se = 0.0;
+  long n = 0;
+  CourseDrive* d;
+  void at(const slam::Vec3& x, double t, double window) {
+    double e = 0.0;
+    s = path.project(x.head<2>(), s, window, &e);
+    se += e * e;
+    ++n;
+    d->cross_track_max = std::max(d->cross_track_max, e);
+    if (d->lap_time < 0.0 && s >= path.length()) d->lap_time = t;
+  }
+  void finish() {
+    d->distance = s;
+    d->cross_track_rms = n > 0 ? std::sqrt(se / n) : 0.0;
+  }
+};
+
+}  // namespace
+
+CourseDrive purePursuitCourse(const slam::BaileyLoopConfig& c, const PurePursuitOptions& o) {
+  const WaypointPath path = baileyCoursePath(c);
+  CourseDrive d;
+  d.path_length = path.length();
+  const double laps = path.length() * c.loops;
+  const double max_steps = 100.0 * laps / (std::max(o.min_speed, 1e-3) * c.dt) + 1e4;
+  const double max_delta = c.max_steer_rate * c.dt;
+  CourseMeter meter{path, 0.0, 0.0, 0, &d};
+  slam::Vec3 x = slam::Vec3::Zero();
+  double steer = 0.0, s = 0.0;
+  for (long k = 0;; ++k) {
+    if (static_cast<double>(k) > max_steps)
+      throw std::invalid_argument("pure pursuit does not complete the course (" + std::to_string(c.loops) +
+                                  " laps of " + std::to_string(path.length()) + " m): check lookahead and speeds");
+    const PursuitCommand pc = purePursuit(path, x, s, o);
+    s = pc.progress;
+    meter.at(x, static_cast<double>(k) * c.dt, o.search_window);
+    if (s >= laps) break;
+    const double want = steerForCurvature(pc.curvature, c.wheelbase, c.max_steer);
+    steer = std::clamp(steer + std::clamp(want - steer, -max_delta, max_delta), -c.max_steer, c.max_steer);
+    d.commands.emplace_back(pc.speed, steer);
+    x = slam::odometryMotion(x, slam::bicycleIncrement(pc.speed, steer, c.dt, c.wheelbase));
+  }
+  meter.finish();
+  d.duration = static_cast<double>(d.commands.size()) * c.dt;
+  return d;
+}
+
+CourseDrive scoreCourse(const slam::BaileyLoopConfig& c, const std::vector<slam::Vec2>& commands) {
+  const WaypointPath path = baileyCoursePath(c);
+  CourseDrive d;
+  d.path_length = path.length();
+  d.commands = commands;
+  CourseMeter meter{path, 0.0, 0.0, 0, &d};
+  slam::Vec3 x = slam::Vec3::Zero();
+  const double window = std::max(20.0, 4.0 * c.speed);  // progress searched this far ahead each step [m]
+  for (std::size_t k = 0; k < commands.size(); ++k) {
+    meter.at(x, static_cast<double>(k) * c.dt, window);
+    x = slam::odometryMotion(x, slam::bicycleIncrement(commands[k](0), commands[k](1), c.dt, c.wheelbase));
+  }
+  meter.at(x, static_cast<double>(commands.size()) * c.dt, window);
+  meter.finish();
+  d.duration = static_cast<double>(commands.size()) * c.dt;
+  return d;
 }
 
 }  // namespace sim

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "slam/planar/bailey_loop.hpp"
 #include "slam/planar/planar_motion.hpp"
 
 namespace sim {
@@ -55,6 +56,34 @@ PursuitCommand purePursuit(const WaypointPath& path, const slam::Vec3& x, double
 
 /// Steer of a car of wheelbase L [m] following curvature kappa, limited to +-max_steer [rad].
 double steerForCurvature(double kappa, double wheelbase, double max_steer);
+
+/// How a car drove Bailey's course (robot.driver, docs/planar-slam.md section 15.7): the
+/// (speed, steer) of every control step and what they give along the course path, the closed
+/// polyline origin -> waypoints -> origin, measured on the kinematic bicycle from the origin
+/// heading +x (the generator's truth).
+struct CourseDrive {
+  std::vector<slam::Vec2> commands;   ///< (speed [m/s], steer [rad]) per control step
+  double duration = 0.0;              ///< commands x dt [s]
+  double distance = 0.0;              ///< progress along the course path at the end [m]
+  double path_length = 0.0;           ///< one lap of the course path [m]
+  double lap_time = -1.0;             ///< time at which the progress first passed one lap [s]; -1: never
+  double cross_track_rms = 0.0, cross_track_max = 0.0;  ///< distance to the path over the control steps [m]
+};
+
+/// The course path of a Bailey configuration: origin, then its waypoints (the example map's
+/// when empty), closed.
+WaypointPath baileyCoursePath(const slam::BaileyLoopConfig& c);
+
+/// Pure pursuit round the course path, config.loops laps, on the kinematic bicycle of c (its
+/// wheelbase, dt, max_steer and max_steer_rate: the pursuit's steer is rate-limited and clamped
+/// as Bailey's controller's is). The speed follows o (o.max_speed, lateral-acceleration limit).
+/// Throws std::invalid_argument when the laps are not completed within 100 x the path at
+/// min_speed (a follower that cannot make the course).
+CourseDrive purePursuitCourse(const slam::BaileyLoopConfig& c, const PurePursuitOptions& o);
+
+/// The same figures for given commands (e.g. Bailey's own waypoint steering), driven from the
+/// origin heading +x.
+CourseDrive scoreCourse(const slam::BaileyLoopConfig& c, const std::vector<slam::Vec2>& commands);
 
 /// One logged pose of a driven path.
 struct DrivenPose {

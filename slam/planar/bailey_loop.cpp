@@ -59,6 +59,13 @@ BaileyLoopRun::BaileyLoopRun(const BaileyLoopConfig& config, std::uint64_t seed,
   validate(config);
   const std::vector<Vec2> waypoints = config.waypoints.empty() ? baileyExampleWaypoints() : config.waypoints;
   landmarks_ = config.landmarks.empty() ? baileyExampleLandmarks() : config.landmarks;
+  if (!config.commands.empty()) {  // another driver's commands (validated)
+    for (const Vec2& u : config.commands)
+      if (!(u(0) > 0.0) || !(std::abs(u(1)) <= config.max_steer + 1e-12))
+        throw std::invalid_argument("BaileyLoopConfig.commands: expected speed > 0 and |steer| <= max_steer");
+    commands_ = config.commands;
+    return;
+  }
   // The whole true trajectory is fixed by the controller (no noise enters the truth): compute
   // its commands once, so that steps() is known before the run.
   Vec3 x = Vec3::Zero();

@@ -39,6 +39,10 @@ struct BaileyLoopConfig {
   std::vector<Vec2> waypoints;
   /// Landmarks [m] (empty: the example map's 35, baileyExampleLandmarks()).
   std::vector<Vec2> landmarks;
+  /// The true (speed [m/s], steer [rad]) of every control step, given by another driver
+  /// (sim's pure pursuit, robot.driver); empty: the steering toward the waypoints below. Each
+  /// speed > 0 and steer within max_steer.
+  std::vector<Vec2> commands;
 };
 
 /// The 17 waypoints and 35 landmarks of example_webmap.mat, the map that ships with Bailey's

@@ -7,9 +7,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
+#include "sim/estimation_run.hpp"
 #include "sim/planar/pure_pursuit.hpp"
 #include "sim/planar/robot_body.hpp"
+#include "sim/scenario_loader.hpp"
 #include "slam/planar/bailey_loop.hpp"
 
 namespace {
@@ -107,4 +111,64 @@ TEST_CASE("waypoint path: arc length, wrap, projection, curvature of the pure-pu
   CHECK(c.speed == Approx(std::sqrt(2.0 / 0.2)).margin(1e-12));  // below max_speed: the lateral limit
   CHECK(sim::steerForCurvature(1.0, 4.0, M_PI / 6) == Approx(M_PI / 6));
   CHECK_THROWS_AS(sim::WaypointPath({{1, 1}}, false), std::invalid_argument);
+}
+
+TEST_CASE("bailey_loop driven by pure pursuit: a closed lap, its figures in the summary, the schema", "[planar][scenario]") {
+  // robot.driver: pure_pursuit (lookahead 6 m, at most 3 m/s and 2 m/s^2, steer rate-limited to
+  // 20 deg/s as Bailey's controller): the truth drives the whole course path back to the origin.
+  // Measured: lap 227.3 s, cross-track RMS 0.76 m (max 3.96 m) against Bailey's waypoint
+  // steering's 1.48 m (max 4.31 m), which stops at the last waypoint, 645.6 m along the 701 m path.
+  const std::string file = std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/bailey_loop.yaml";
+  auto load = [&](const std::vector<std::string>& ov) {
+    const sim::LoadResult lr = sim::loadScenarioFile(file, ov);
+    for (const auto& e : lr.errors) FAIL(sim::formatDiagnostic(e));
+    REQUIRE(lr.ok());
+    return *lr.scenario;
+  };
+  const sim::Scenario pp = load({"robot.driver=pure_pursuit"});
+  const sim::CourseDrive& d = pp.planar->drive;
+  INFO("lap " << d.lap_time << " s, cross-track RMS " << d.cross_track_rms << " m, max " << d.cross_track_max);
+  REQUIRE(d.lap_time > 0.0);
+  CHECK(d.lap_time == Approx(d.duration));  // the drive ends with the lap
+  CHECK(d.lap_time > 0.9 * d.path_length / 3.0);
+  CHECK(d.lap_time < 1.5 * d.path_length / 3.0);
+  CHECK(d.cross_track_rms < 1.0);
+  CHECK(d.cross_track_max < 5.0);
+  CHECK(d.distance >= d.path_length);
+  // The truth is the commands' drive: it ends back near the origin, and the run's scans cover it.
+  slam::BaileyLoopRun truth(pp.planar->bailey, pp.seed, 0);
+  REQUIRE(truth.steps() == static_cast<int>(std::lround(d.duration / pp.planar->bailey.dt)));
+  while (truth.step() < truth.steps()) truth.advance();
+  CHECK(truth.truePose().head<2>().norm() < 7.0);  // within the lookahead of where it started
+  CHECK(pp.frameCount() == truth.steps() / pp.planar->bailey.observe_every + 1);
+  const sim::RunResult r = sim::runEstimator(pp, {});
+  REQUIRE_FALSE(r.diverged);
+  const nlohmann::json j = sim::runSummary(pp, r);
+  CHECK(j["driver"]["type"] == "pure_pursuit");
+  CHECK(j["driver"]["lap_time_s"].get<double>() == d.lap_time);
+  CHECK(j["driver"]["pursuit"]["lookahead_m"].get<double>() == 6.0);
+
+  // Bailey's own steering, scored on the same path: never completes the closing segment, and
+  // pure pursuit follows the path more closely.
+  const sim::Scenario wp = load({});
+  const sim::CourseDrive& w = wp.planar->drive;
+  CHECK(w.lap_time < 0.0);
+  CHECK(w.distance < w.path_length);
+  CHECK(w.distance > 0.85 * w.path_length);
+  CHECK(d.cross_track_rms < w.cross_track_rms);
+  CHECK(sim::runSummary(wp, sim::runEstimator(wp, {}))["driver"]["lap_time_s"].is_null());
+
+  // The schema.
+  auto errors = [&](const std::string& scenario, const std::vector<std::string>& ov) {
+    const sim::LoadResult lr = sim::loadScenarioFile(std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/" + scenario, ov);
+    std::string all;
+    for (const auto& e : lr.errors) all += sim::formatDiagnostic(e) + "\n";
+    return all;
+  };
+  CHECK(errors("bailey_loop.yaml", {"robot.driver=pure_pursuit", "robot.pursuit={lookahead: 8, max_speed: 2.5}"}).empty());
+  CHECK_THAT(errors("bailey_loop.yaml", {"robot.pursuit={lookahead: 8}"}), Catch::Contains("driver: pure_pursuit only"));
+  CHECK_THAT(errors("bailey_loop.yaml", {"robot.driver=follow"}), Catch::Contains("pure_pursuit"));
+  CHECK_THAT(errors("bailey_loop.yaml", {"robot.driver=pure_pursuit", "robot.pursuit={min_speed: 4}"}),
+             Catch::Contains("min_speed"));
+  CHECK_THAT(errors("huang_circles.yaml", {"robot.driver=pure_pursuit"}), Catch::Contains("not used by course"));
 }
