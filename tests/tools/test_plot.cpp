@@ -6,12 +6,18 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include "slam/planar/bailey_loop.hpp"
+#include "slam/planar/planar_monte_carlo.hpp"
 #include "tests/support/command.hpp"
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <cmath>
+#include <cstdio>
 #include <iterator>
+#include <map>
 #include <set>
+#include <sstream>
 #include <vector>
 #include <string>
 
@@ -411,4 +417,51 @@ TEST_CASE("plot: a MonoSLAMBOT run gets its trackers in the top view and a class
                    std::to_string(c.size() - 1) + " records") != std::string::npos);
   fs::remove_all(run);
   fs::remove_all(out);
+}
+
+TEST_CASE("plot: a planar batch gets heading_sigma.png, its bins equal to the Monte Carlo harness's", "[plot][tools]") {
+  // Bailey's study (docs/planar-slam.md sec. 13.2) through the CLI: `slambot mc bailey_loop`
+  // (50 runs, seed 1, ekf_slam) and `slambot plot`, whose heading-sigma table bins the frames by
+  // the runs' mean filter heading sd read from runs/*/metrics.csv. The same bins from the slam
+  // library's own harness (runBaileyMonteCarlo + binAnees, which scores the filters without the
+  // CLI) must hold the same frames and mean ANEES (the CLI and the harness give the same runs,
+  // sec. 15.2). About 3 s.
+  REQUIRE_PLOTTING();
+  const fs::path dir = scratch("heading_sigma");
+  RemoveAtExit cleanup{dir};
+  const Result mc = slambot("mc " + kSource + "/scenarios/bailey_loop.yaml --runs 50 --seed 1 --out " + dir.string());
+  INFO(mc.out);
+  REQUIRE(mc.code == 0);
+  const Result r = slambot("plot " + dir.string());
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  checkPng(dir / "heading_sigma.png");
+  // "heading sigma filter  1.5- 2.0 deg:   671 frames, ANEES 4.08, above the band 0.635"
+  std::map<double, std::pair<int, double>> printed;
+  std::istringstream lines(r.out);
+  for (std::string l; std::getline(lines, l);) {
+    double lo = 0, hi = 0, anees = 0, share = 0;
+    int frames = 0;
+    if (std::sscanf(l.c_str(), "heading sigma filter %lf-%lf deg: %d frames, ANEES %lf, above the band %lf", &lo, &hi,
+                    &frames, &anees, &share) == 5)
+      printed[lo] = {frames, anees};
+  }
+  slam::PlanarMonteCarloOptions o;
+  o.runs = 50;
+  o.seed = 1;
+  const slam::PlanarMonteCarloResult h = slam::runBaileyMonteCarlo(slam::BaileyLoopConfig{}, slam::Linearisation::Standard, o);
+  std::vector<double> deg(h.heading_sigma.size()), edges;
+  for (std::size_t k = 0; k < deg.size(); ++k) deg[k] = h.heading_sigma[k] * 180.0 / M_PI;
+  for (int b = 0; b <= 8; ++b) edges.push_back(0.5 * b);
+  int compared = 0;
+  for (const slam::PlanarAneesBin& bin : slam::binAnees(h, deg, edges)) {
+    if (bin.steps == 0) continue;
+    INFO("bin " << bin.low << "-" << bin.high << " deg: harness " << bin.steps << " steps, ANEES " << bin.mean_anees);
+    REQUIRE(printed.count(bin.low));
+    CHECK(printed[bin.low].first == bin.steps);
+    CHECK(printed[bin.low].second == Approx(bin.mean_anees).epsilon(0.005));  // printed to 3 digits
+    ++compared;
+  }
+  CHECK(compared >= 4);
+  CHECK(compared == static_cast<int>(printed.size()));
 }

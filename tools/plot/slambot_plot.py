@@ -9,7 +9,9 @@ A run folder (`slambot run --out DIR`) gives nees.png, top_view.png (with the tr
 trackers.csv when there is one) and pose_errors.png, and classification.png when it has a
 classification.csv; a
 Monte Carlo folder (has anees.csv and mc_summary.json) gives anees.png and, when per-run
-mean NEES values are found, nees_histogram.png; an observe folder observe.png, an observe
+mean NEES values are found, nees_histogram.png, and for a planar robot's batch
+heading_sigma.png (pose ANEES against the filter's heading sigma and the true heading RMS,
+with the binned table printed; docs/plots.md); an observe folder observe.png, an observe
 sweep or a Monte Carlo sweep (`slambot mc --sweep`) sweep.png. Every input is read and checked before
 anything is drawn; every PNG is drawn to a temporary name and all are renamed only once
 all of them are complete, so bad input leaves no PNG behind.
@@ -970,6 +972,88 @@ def plot_anees(mc, plt):
     return fig
 
 
+def load_heading_sigma(mc):
+    """Planar batches (3-dof pose): per frame, the runs' mean heading sd claimed by the filter
+    and the RMS of the true heading error, from runs/run_NNNN/metrics.csv (sd_orientation,
+    error_orientation, rad). None for other batches or without per-run folders."""
+    import numpy as np
+    if not any(st == "pose" and dof == 3 for st, dof, _c, _b in mc["stats"]):
+        return None
+    parent = os.path.join(mc["folder"], "runs")
+    if not os.path.isdir(parent):
+        return None
+    sds, errs = [], []
+    for name in sorted(os.listdir(parent)):
+        path = os.path.join(parent, name, "metrics.csv")
+        if not os.path.isfile(path):
+            continue
+        d = read_csv(path, ["sd_orientation", "error_orientation"])
+        sds.append(np.array(d["sd_orientation"]))
+        errs.append(np.array(d["error_orientation"]))
+    if not sds:
+        return None
+    n = min(min(a.size for a in sds), mc["anees"]["anees_pose"].size)
+    sd = np.vstack([a[:n] for a in sds])
+    er = np.vstack([a[:n] for a in errs])
+    with np.errstate(invalid="ignore"):
+        sigma = np.degrees(np.nanmean(sd, axis=0))
+        true_rms = np.degrees(np.sqrt(np.nanmean(er * er, axis=0)))
+    return {"sigma_deg": sigma, "true_rms_deg": true_rms, "frames": n, "runs": len(sds)}
+
+
+def heading_sigma_bins(mc, hs, width=0.5):
+    """Bailey's study (docs/planar-slam.md sec. 13.2): the frames binned by heading sigma
+    (the filter's, then the true RMS), per bin (lower edge, frames, mean ANEES, share above the
+    band). Returns {"filter": [...], "true": [...]}."""
+    import numpy as np
+    d = mc["anees"]
+    n = hs["frames"]
+    v, hi = d["anees_pose"][:n], d["pose_upper"][:n]
+    ok = np.isfinite(v) & np.isfinite(hi)
+    out = {}
+    for key, x in (("filter", hs["sigma_deg"]), ("true", hs["true_rms_deg"])):
+        good = ok & np.isfinite(x)
+        rows = []
+        if np.any(good):
+            edges = np.arange(0.0, np.nanmax(x[good]) + width, width)
+            for lo in edges:
+                m = good & (x >= lo) & (x < lo + width)
+                k = int(np.count_nonzero(m))
+                if k:
+                    rows.append((float(lo), k, float(np.mean(v[m])), float(np.count_nonzero(v[m] > hi[m])) / k))
+        out[key] = rows
+    return out
+
+
+def plot_heading_sigma(mc, hs, plt):
+    import numpy as np
+    d = mc["anees"]
+    n = hs["frames"]
+    v, lo, hi = d["anees_pose"][:n], d["pose_lower"][:n], d["pose_upper"][:n]
+    ok = np.isfinite(v) & (v > 0)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    for ax, (x, label) in zip(axes, ((hs["sigma_deg"], "filter's heading sigma (mean over runs) [deg]"),
+                                     (hs["true_rms_deg"], "true heading error, RMS over runs [deg]"))):
+        g = ok & np.isfinite(x)
+        above, below = g & (v > hi), g & (v < lo)
+        inside = g & ~above & ~below
+        ax.scatter(x[inside], v[inside], s=4, color="tab:green", label="in band (%d)" % np.count_nonzero(inside))
+        ax.scatter(x[above], v[above], s=4, color="tab:red", label="above (%d)" % np.count_nonzero(above))
+        ax.scatter(x[below], v[below], s=4, color="tab:blue", label="below (%d)" % np.count_nonzero(below))
+        band = np.isfinite(lo) & np.isfinite(hi)
+        if np.any(band):
+            ax.axhline(float(np.median(hi[band])), color="tab:green", lw=1, ls="--", label="95% band")
+            ax.axhline(float(np.median(lo[band])), color="tab:green", lw=1, ls="--")
+        ax.set_yscale("log")
+        ax.set_xlabel(label)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="upper left", fontsize=8)
+    axes[0].set_ylabel("pose ANEES (3 dof)")
+    fig.suptitle(_mc_title(mc, "Pose ANEES against the heading sigma (Bailey et al. 2006)"), fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
 def _pooled(mc, stat):
     """The batch's pooled ANEES of `stat` from mc_summary.json, or None."""
     a = mc["summary"].get("anees") if isinstance(mc["summary"], dict) else None
@@ -1545,6 +1629,13 @@ def main(argv):
             worst = _worst_run(data)
             if worst is not None:
                 print("worst run     %s: mean pose NEES %.4g" % worst)
+            hs = load_heading_sigma(data)
+            if hs is not None:
+                figures.append(("heading_sigma", plot_heading_sigma(data, hs, plt)))
+                for key, rows in heading_sigma_bins(data, hs).items():
+                    for lo_edge, k, mean, share in rows:
+                        print("heading sigma %-6s %4.1f-%4.1f deg: %5d frames, ANEES %.3g, above the band %.3f" %
+                              (key, lo_edge, lo_edge + 0.5, k, mean, share))
         else:
             figures = [("nees", plot_nees(data, plt)), ("top_view", plot_top_view(data, plt)),
                        ("pose_errors", plot_pose_errors(data, plt))]
