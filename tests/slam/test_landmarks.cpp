@@ -15,6 +15,7 @@
 #include "slam/landmarks/inverse_scaling.hpp"
 #include "slam/landmarks/landmark_model.hpp"
 #include "slam/landmarks/xyz_point.hpp"
+#include "tests/slam/camera_pose_vector.hpp"
 #include "tests/slam/matrix_match.hpp"
 
 using namespace slam;
@@ -27,18 +28,8 @@ const double kPi = std::acos(-1.0);
 const LandmarkKind kKinds[] = {LandmarkKind::InverseScaling, LandmarkKind::InverseDepth,
                                LandmarkKind::Xyz, LandmarkKind::AnchoredInverseScaling};
 
-Vec7 camVector(const CameraPoseQ& T) {
-  Vec7 c;
-  c << T.r_wc, T.q_wc;
-  return c;
-}
-
-CameraPoseQ camPose(const Vec7& c) {
-  CameraPoseQ T;
-  T.r_wc = c.head<3>();
-  T.q_wc = c.tail<4>();
-  return T;
-}
+using slam_test::camPose;
+using slam_test::camVector;
 
 // Looking along world +x (camera z = world x, camera x = world -y, camera y = world -z),
 // then turned by theta (right perturbation).

@@ -10,6 +10,7 @@
 #include "slam/geometry/numeric_diff.hpp"
 #include "slam/landmarks/particle_depth.hpp"
 #include "slam/monoslam/monoslam.hpp"
+#include "tests/slam/camera_pose_vector.hpp"
 #include "tests/slam/matrix_match.hpp"
 
 using namespace slam;
@@ -26,17 +27,8 @@ Vec4 lookingAlongX(const Vec3& theta) {
   return rotationToQuat(R * so3Exp(theta));
 }
 
-Vec7 camVector(const CameraPoseQ& T) {
-  Vec7 c;
-  c << T.r_wc, T.q_wc;
-  return c;
-}
-CameraPoseQ camPose(const Vec7& c) {
-  CameraPoseQ T;
-  T.r_wc = c.head<3>();
-  T.q_wc = c.tail<4>();
-  return T;
-}
+using slam_test::camPose;
+using slam_test::camVector;
 
 std::vector<CameraPoseQ> testPoses() {
   return {CameraPoseQ{},
@@ -217,6 +209,31 @@ struct CollapseScene {
   }
 };
 
+// The filter of the collapse scene: XYZ features started by particles (conversion at
+// convert_ratio), trying to initialise every frame so that the one unmapped feature becomes
+// the candidate, a near-exact camera prior and the scene's known points.
+MonoSlam collapseFilter(const CollapseScene& s, double convert_ratio) {
+  MonoSlamOptions o;
+  o.landmark = LandmarkKind::Xyz;
+  o.particle_depth_init = true;
+  o.particle.convert_ratio = convert_ratio;
+  o.min_matched = 1000;
+  o.max_new_per_frame = 1;
+  o.process.sigma_linear_acc = 0.01;
+  o.process.sigma_angular_acc = 0.01;
+  MonoSlam::InitialCamera ic;
+  ic.T_wc = s.pose(0.0);
+  ic.v_w = Eigen::Vector3d(s.v, 0, 0);
+  ic.sigma_position = 1e-4;
+  ic.sigma_orientation = 1e-4;
+  ic.sigma_velocity = 1e-3;
+  ic.sigma_angular_velocity = 1e-3;
+  MonoSlam f(s.cam, o, ic);
+  const auto K = s.known();
+  for (std::size_t i = 0; i < K.size(); ++i) f.addKnownLandmark(100 + static_cast<int>(i), K[i], 1e-8 * Eigen::Matrix3d::Identity());
+  return f;
+}
+
 }  // namespace
 
 TEST_CASE("particle depth collapses onto the true depth within the frames the parallax allows", "[particle][monoslam][unit]") {
@@ -250,24 +267,7 @@ TEST_CASE("particle depth collapses onto the true depth within the frames the pa
   }
   REQUIRE(kbound == 14);
 
-  MonoSlamOptions o;
-  o.landmark = LandmarkKind::Xyz;
-  o.particle_depth_init = true;
-  o.particle.convert_ratio = ratio;
-  o.min_matched = 1000;  // try to initialise every frame; the one unmapped feature becomes the candidate
-  o.max_new_per_frame = 1;
-  o.process.sigma_linear_acc = 0.01;
-  o.process.sigma_angular_acc = 0.01;
-  MonoSlam::InitialCamera ic;
-  ic.T_wc = s.pose(0.0);
-  ic.v_w = Eigen::Vector3d(s.v, 0, 0);
-  ic.sigma_position = 1e-4;
-  ic.sigma_orientation = 1e-4;
-  ic.sigma_velocity = 1e-3;
-  ic.sigma_angular_velocity = 1e-3;
-  MonoSlam f(s.cam, o, ic);
-  const auto K = s.known();
-  for (std::size_t i = 0; i < K.size(); ++i) f.addKnownLandmark(100 + static_cast<int>(i), K[i], 1e-8 * Eigen::Matrix3d::Identity());
+  MonoSlam f = collapseFilter(s, ratio);
 
   f.update(s.measure(0, 0.0));
   REQUIRE(f.candidates().has(7));
@@ -434,23 +434,7 @@ TEST_CASE("a point beyond max_depth is converted below max_depth and far from th
   CollapseScene s;
   s.d = 10.0;
   s.v = 0.1;
-  MonoSlamOptions o;
-  o.landmark = LandmarkKind::Xyz;
-  o.particle_depth_init = true;
-  o.min_matched = 1000;
-  o.max_new_per_frame = 1;
-  o.process.sigma_linear_acc = 0.01;
-  o.process.sigma_angular_acc = 0.01;
-  MonoSlam::InitialCamera ic;
-  ic.T_wc = s.pose(0.0);
-  ic.v_w = Eigen::Vector3d(s.v, 0, 0);
-  ic.sigma_position = 1e-4;
-  ic.sigma_orientation = 1e-4;
-  ic.sigma_velocity = 1e-3;
-  ic.sigma_angular_velocity = 1e-3;
-  MonoSlam f(s.cam, o, ic);
-  const auto K = s.known();
-  for (std::size_t i = 0; i < K.size(); ++i) f.addKnownLandmark(100 + static_cast<int>(i), K[i], 1e-8 * Eigen::Matrix3d::Identity());
+  MonoSlam f = collapseFilter(s, ParticleDepthOptions{}.convert_ratio);
   f.update(s.measure(0, 0.0));
   int converted_at = -1;
   for (int k = 1; k <= 10 && converted_at < 0; ++k) {
@@ -467,6 +451,6 @@ TEST_CASE("a point beyond max_depth is converted below max_depth and far from th
   REQUIRE(e.id == 7);
   const double depth = e.p_w.y(), sd = std::sqrt(e.P_p(1, 1));
   INFO("converted depth " << depth << " m, sd " << sd << " m");
-  CHECK(depth < o.particle.max_depth);
+  CHECK(depth < f.options().particle.max_depth);
   CHECK((s.d - depth) / sd > 5.0);
 }

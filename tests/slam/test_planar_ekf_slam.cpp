@@ -267,6 +267,40 @@ TEST_CASE("Huang's circles, 20 runs x 500 steps: the standard EKF is optimistic,
   CHECK(fej.fraction_in_band >= 0.85);
   CHECK(oc.fraction_in_band >= 0.85);
   CHECK(standard.mean_rmse_position > ideal.mean_rmse_position);
+
+  // The landmarks, on the same runs. landmark_anees at a step is the mean over runs and over
+  // the landmarks in the map of the 2-dof landmark NEES. Each value has expectation 2 for a
+  // consistent filter, but the landmarks of one run share the robot's errors, so they are not
+  // independent draws: the band used is that of N = 20 independent values (chi2_2N / N, 95%
+  // two-sided: [1.22, 2.97]), which holds even if a run's landmarks were one value.
+  // Measured: ideal, FEJ and OC in band at all 501 steps; the standard EKF above it at 71%.
+  const double lo = slam::chiSquareQuantile(0.025, 2 * mc.runs) / mc.runs;
+  const double hi = slam::chiSquareQuantile(0.975, 2 * mc.runs) / mc.runs;
+  struct Shares {
+    int steps = 0;
+    double inside = 0.0, above = 0.0;
+  };
+  auto shares = [&](const slam::PlanarMonteCarloResult& r) {
+    Shares out;
+    int in = 0, up = 0;
+    for (double v : r.landmark_anees) {
+      if (!std::isfinite(v)) continue;
+      ++out.steps;
+      in += (v >= lo && v <= hi) ? 1 : 0;
+      up += v > hi ? 1 : 0;
+    }
+    if (out.steps) out.inside = static_cast<double>(in) / out.steps, out.above = static_cast<double>(up) / out.steps;
+    return out;
+  };
+  const Shares li = shares(ideal), ls = shares(standard), lf = shares(fej), lo_ = shares(oc);
+  INFO("landmark band [" << lo << ", " << hi << "], " << li.steps << " steps; in band / above: ideal " << li.inside
+                         << " / " << li.above << ", standard " << ls.inside << " / " << ls.above << ", fej "
+                         << lf.inside << " / " << lf.above << ", oc " << lo_.inside << " / " << lo_.above);
+  CHECK(li.steps >= 499);
+  CHECK(li.inside >= 0.95);
+  CHECK(lf.inside >= 0.95);
+  CHECK(lo_.inside >= 0.95);
+  CHECK(ls.above > 0.3);
 }
 
 TEST_CASE("Huang's circles, 50 runs x 2500 steps, seeds 1 and 3: ANEES in band", "[planar][statistical][slow]") {
@@ -290,46 +324,4 @@ TEST_CASE("Huang's circles, 50 runs x 2500 steps, seeds 1 and 3: ANEES in band",
     CHECK(fej.fraction_in_band >= 0.9);
     CHECK(oc.fraction_in_band >= 0.9);
   }
-}
-
-TEST_CASE("Huang's circles, 20 runs x 500 steps: the landmark ANEES of ideal/FEJ/OC in a conservative band",
-          "[planar][statistical]") {
-  // landmark_anees at a step is the mean over runs and over the landmarks in the map of the
-  // 2-dof landmark NEES. Each value has expectation 2 for a consistent filter, but the
-  // landmarks of one run share the robot's errors, so they are not independent draws: the band
-  // used is that of N = 20 independent values (chi2_2N / N, 95% two-sided: [1.22, 2.97]), which
-  // holds even if a run's landmarks were one value. Seed 3, the runs of the test above.
-  // Measured: ideal, FEJ and OC in band at all 501 steps; the standard EKF above it at 71%.
-  slam::HuangCircleConfig c;
-  c.steps = 500;
-  slam::PlanarMonteCarloOptions mc;
-  mc.runs = 20;
-  mc.seed = 3;
-  const double lo = slam::chiSquareQuantile(0.025, 2 * mc.runs) / mc.runs;
-  const double hi = slam::chiSquareQuantile(0.975, 2 * mc.runs) / mc.runs;
-  auto fractions = [&](const slam::PlanarMonteCarloResult& r, double* inside, double* above) {
-    int n = 0, in = 0, up = 0;
-    for (double v : r.landmark_anees) {
-      if (!std::isfinite(v)) continue;
-      ++n;
-      in += (v >= lo && v <= hi) ? 1 : 0;
-      up += v > hi ? 1 : 0;
-    }
-    *inside = n ? static_cast<double>(in) / n : 0.0;
-    *above = n ? static_cast<double>(up) / n : 0.0;
-    return n;
-  };
-  double in_ideal, up_ideal, in_std, up_std, in_fej, up_fej, in_oc, up_oc;
-  const int n = fractions(slam::runHuangMonteCarlo(c, Linearisation::Ideal, mc), &in_ideal, &up_ideal);
-  fractions(slam::runHuangMonteCarlo(c, Linearisation::Standard, mc), &in_std, &up_std);
-  fractions(slam::runHuangMonteCarlo(c, Linearisation::FirstEstimates, mc), &in_fej, &up_fej);
-  fractions(slam::runHuangMonteCarlo(c, Linearisation::ObservabilityConstrained, mc), &in_oc, &up_oc);
-  INFO("band [" << lo << ", " << hi << "], " << n << " steps; in band / above: ideal " << in_ideal << " / " << up_ideal
-                << ", standard " << in_std << " / " << up_std << ", fej " << in_fej << " / " << up_fej << ", oc "
-                << in_oc << " / " << up_oc);
-  CHECK(n >= 499);
-  CHECK(in_ideal >= 0.95);
-  CHECK(in_fej >= 0.95);
-  CHECK(in_oc >= 0.95);
-  CHECK(up_std > 0.3);
 }

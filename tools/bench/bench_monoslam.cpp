@@ -50,20 +50,27 @@ slam::Frame frameOf(const slam::Pinhole& cam, const std::vector<Eigen::Vector3d>
   return f;
 }
 
-void BM_MonoSlamFrame(benchmark::State& state) {
-  const int n_features = static_cast<int>(state.range(0));
-  const int observed = static_cast<int>(state.range(1));
-  const bool anchored = state.range(2) != 0;
-  slam::Pinhole cam;
-  const auto pts = gridPoints(n_features);
+// The filter of the grid benchmarks: every one of the n_features points mapped at once (one
+// grid cell each), never deleted (the map size is what is measured).
+slam::MonoSlamOptions gridMapOptions(int n_features, bool anchored) {
   slam::MonoSlamOptions o;
   o.max_landmarks = n_features;
   o.max_new_per_frame = n_features;
   o.min_matched = n_features + 1;
   o.grid_cols = 40;
   o.grid_rows = 30;
-  o.judge_after = 1 << 30;  // never delete: the map size is what is measured
+  o.judge_after = 1 << 30;
   o.anchor_inverse_scaling = anchored;  // the grid gives no parallax: anchored features stay anchored
+  return o;
+}
+
+void BM_MonoSlamFrame(benchmark::State& state) {
+  const int n_features = static_cast<int>(state.range(0));
+  const int observed = static_cast<int>(state.range(1));
+  const bool anchored = state.range(2) != 0;
+  slam::Pinhole cam;
+  const auto pts = gridPoints(n_features);
+  const slam::MonoSlamOptions o = gridMapOptions(n_features, anchored);
   slam::MonoSlam::InitialCamera ic;
   slam::MonoSlam filter(cam, o, ic);
   // Fill the map: the first frames see every point.
@@ -71,7 +78,6 @@ void BM_MonoSlamFrame(benchmark::State& state) {
     filter.predict(k / 30.0);
     filter.update(frameOf(cam, pts, 0, n_features, k));
   }
-  o.min_matched = 0;
   const int mapped = static_cast<int>(filter.landmarks().size());
   const int n = filter.state().dim();
   // Baseline: a dense product of the size of the covariance update, n x M times M x n,
@@ -175,19 +181,12 @@ void BM_MonoSlamRansacVsGating(benchmark::State& state) {
   const int n_features = 100, observed = 30;
   slam::Pinhole cam;
   const auto pts = gridPoints(n_features);
-  slam::MonoSlamOptions o;
-  o.max_landmarks = n_features;
-  o.max_new_per_frame = n_features;
-  o.min_matched = n_features + 1;
-  o.grid_cols = 40;
-  o.grid_rows = 30;
-  o.judge_after = 1 << 30;
-  o.anchor_inverse_scaling = false;
+  const slam::MonoSlamOptions o = gridMapOptions(n_features, false);
   slam::MonoSlam::InitialCamera ic;
-  slam::MonoSlamOptions og = o, orr = o;
+  slam::MonoSlamOptions orr = o;
   orr.update_method = slam::MonoSlamOptions::UpdateMethod::OnePointRansac;
   orr.ransac_seed = 1;
-  slam::MonoSlam gating(cam, og, ic), ransac(cam, orr, ic);
+  slam::MonoSlam gating(cam, o, ic), ransac(cam, orr, ic);
   for (int k = 0; k < 4; ++k) {
     for (slam::MonoSlam* f : {&gating, &ransac}) {
       f->predict(k / 30.0);
