@@ -120,8 +120,13 @@ EstimatorSetup makePlanarEstimator(const Scenario& scenario, const EstimatorConf
     hook.landmarks = &source->landmarks();
     setup.truth_hooks.push_back("ideal_linearisation");
   }
-  setup.estimator = std::make_unique<slam::PlanarSlamEstimator>(o, slam::Rng(scenario.seed, run, "planar/fastslam"),
-                                                                std::move(hook));
+  auto filter = std::make_unique<slam::PlanarSlamEstimator>(o, slam::Rng(scenario.seed, run, "planar/fastslam"),
+                                                            std::move(hook));
+  if (o.association.method != slam::AssociationMethod::Known) {
+    const slam::PlanarSlamEstimator* f = filter.get();  // owned by setup.estimator
+    setup.association = [f] { return f->associationCounts(); };
+  }
+  setup.estimator = std::move(filter);
   setup.estimates_camera = true;
   setup.gauge = "true start pose with zero covariance: the world frame is the robot's first pose, absolute NEES "
                 "meaningful";
@@ -257,6 +262,7 @@ EstimatorSetup makeEstimator(const Scenario& scenario, const TruthSource& truth,
         addKnownTarget(*filter, scenario, truth, init_rng);
         setup.truth_hooks = {"initial_state"};
         setup.estimates_camera = true;
+        setup.local_maps = filter.get();  // owned by setup.estimator (or by the image stage in front of it)
         setup.estimator = std::move(filter);
         break;
       }

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,8 @@
 #include "sim/truth/truth_source.hpp"
 #include "slam/estimator/estimator.hpp"
 #include "slam/frontend/active_search.hpp"
+#include "slam/localmaps/local_maps_estimator.hpp"
+#include "slam/planar/planar_estimator.hpp"
 
 namespace sim {
 
@@ -38,6 +41,12 @@ struct EstimatorSetup {
   /// What fixes the estimate's frame and scale when not a known target (summary.json
   /// "gauge"; empty: the known-target rule).
   std::string gauge;
+  /// estimator.local_maps: the local-map filter inside `estimator` (behind the image stage in
+  /// image mode), whose global map the run loop scores at the end; null otherwise.
+  const slam::LocalMapsEstimator* local_maps = nullptr;
+  /// Planar EKF-SLAM with estimator.association other than known: what the association has
+  /// done so far (summary.json "association"); empty otherwise.
+  std::function<slam::AssociationCounts()> association;
 };
 
 /// The estimator section with every setting its type implies filled in; the only place the

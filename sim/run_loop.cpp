@@ -123,8 +123,8 @@ RunResult runFromSource(const Scenario& scenario, RunSource& source, const RunOp
 
   r.innovation_health = est.health().innovation;
   r.feature_init = est.frameReport().init;
-  if (const auto* planar = dynamic_cast<const slam::PlanarSlamEstimator*>(&est))
-    if (planar->associationCounts().valid) r.association = planar->associationCounts();
+  if (setup.association)
+    if (const slam::AssociationCounts c = setup.association(); c.valid) r.association = c;
   if (r.classified) r.classification = scorer.classifications(est);
   if (r.camera_estimated && !est.health().diverged) {
     for (const slam::LandmarkEstimate& l : est.landmarks()) {
@@ -137,10 +137,9 @@ RunResult runFromSource(const Scenario& scenario, RunSource& source, const RunOp
       r.final_landmark_speed.push_back(y.tail<3>().norm());
     }
   }
-  // Local maps: the global map at the end, scored (the estimator may sit behind the image stage).
+  // Local maps: the global map at the end, scored.
+  if (setup.local_maps && !est.health().diverged) r.local_maps = scoreLocalMaps(*setup.local_maps, source, r.frames, r.truth);
   const slam::Estimator& core = setup.image_stage ? setup.image_stage->inner() : est;
-  if (const auto* lm = dynamic_cast<const slam::LocalMapsEstimator*>(&core); lm && !est.health().diverged)
-    r.local_maps = scoreLocalMaps(*lm, source, r.frames, r.truth);
   // The filter's own time: in image mode `est` is the image stage, whose front end is timed
   // apart (frontend_seconds), and the filter behind it keeps its own clock.
   r.seconds = core.seconds();
