@@ -47,6 +47,32 @@ double robustSd(std::vector<double> x) {
 
 }  // namespace
 
+BodyTwist bodyTwistOf(const VislamDataset& data, std::size_t k, VislamRunOptions::ImuTCamVelocities axes,
+                      const Eigen::Vector3d& gyro_bias) {
+  BodyTwist u{data.v_b.at(k), data.w_b.at(k)};
+  if (data.keys == VislamKeys::ImuTCam && axes == VislamRunOptions::ImuTCamVelocities::Flu) {
+    // forward-left-up -> forward-right-down: a rotation by pi about x (proper, so the angular
+    // velocity turns like the linear one)
+    const Eigen::Vector3d flip(1.0, -1.0, -1.0);
+    u.v_b = u.v_b.cwiseProduct(flip);
+    u.w_b = u.w_b.cwiseProduct(flip);
+  }
+  u.w_b -= gyro_bias;
+  return u;
+}
+
+Eigen::Vector3d levelGyroBias(const VislamDataset& data, VislamRunOptions::ImuTCamVelocities axes, int frames) {
+  const std::size_t n = frames < 0 ? data.size() : std::min(data.size(), static_cast<std::size_t>(frames));
+  if (n < 2) throw std::invalid_argument(data.path + ": --gyro-bias level needs at least 2 frames");
+  Eigen::Vector3d integral = Eigen::Vector3d::Zero();
+  for (std::size_t k = 1; k < n; ++k)
+    integral += 0.5 * (data.t[k] - data.t[k - 1]) *
+                (bodyTwistOf(data, k - 1, axes, Eigen::Vector3d::Zero()).w_b + bodyTwistOf(data, k, axes, Eigen::Vector3d::Zero()).w_b);
+  Eigen::Vector3d b = integral / (data.t[n - 1] - data.t[0]);
+  b.z() = 0.0;  // a vehicle's heading need not return: the yaw bias is not seen this way
+  return b;
+}
+
 slam::Mat6 VelocityNoise::W() const {
   slam::Vec6 d;
   d << linear_density.cwiseAbs2(), angular_density.cwiseAbs2();
@@ -85,6 +111,10 @@ VislamRunResult runVislamDataset(const VislamDataset& data, const VislamRunOptio
                                    : std::min(options.frames, static_cast<int>(data.size()));
   if (n < 1) throw std::invalid_argument(data.path + ": no frames to run");
   r.t0 = data.t[0];
+  r.gyro_bias = options.gyro_bias_mode == VislamRunOptions::GyroBias::Level
+                    ? levelGyroBias(data, options.imu_t_cam_velocities, n)
+                    : options.gyro_bias_mode == VislamRunOptions::GyroBias::Given ? options.gyro_bias
+                                                                                   : Eigen::Vector3d::Zero();
   slam::VislamEkf::InitialPose ip;
   ip.t0 = 0.0;  // times since the first frame
   slam::VislamEkf filter(r.rig, options.filter, ip);
@@ -104,8 +134,9 @@ VislamRunResult runVislamDataset(const VislamDataset& data, const VislamRunOptio
     // The velocity of frame k holds until frame k + 1 (the course's T_{k+1} = T_k exp(tau_k u_k^)).
     slam::BodyVelocity u;
     u.t = t;
-    u.v_b = data.v_b[static_cast<std::size_t>(k)];
-    u.w_b = data.w_b[static_cast<std::size_t>(k)];
+    const BodyTwist twist = bodyTwistOf(data, static_cast<std::size_t>(k), options.imu_t_cam_velocities, r.gyro_bias);
+    u.v_b = twist.v_b;
+    u.w_b = twist.w_b;
     slam::StereoFrame f;
     f.index = k;
     f.t = t;
@@ -252,6 +283,13 @@ void writeVislamDirectory(const VislamDataset& data, const VislamRunResult& r, c
   j["cam_T_imu"] = data.keys == VislamKeys::CamTImu
                        ? (options.cam_t_imu == VislamRunOptions::CamTImu::Mixed ? "mixed" : "rigid")
                        : "not in the file";
+  j["imu_T_cam_velocities"] = data.keys == VislamKeys::ImuTCam
+                                  ? (options.imu_t_cam_velocities == VislamRunOptions::ImuTCamVelocities::Flu ? "flu" : "stored")
+                                  : "not in the file";
+  j["gyro_bias"] = {{"mode", options.gyro_bias_mode == VislamRunOptions::GyroBias::Level   ? "level"
+                             : options.gyro_bias_mode == VislamRunOptions::GyroBias::Given ? "given"
+                                                                                            : "none"},
+                    {"rad_per_s", {r.gyro_bias.x(), r.gyro_bias.y(), r.gyro_bias.z()}}};
   j["T_imu_cam"] = {{"R", {{r.rig.T_imu_cam.R(0, 0), r.rig.T_imu_cam.R(0, 1), r.rig.T_imu_cam.R(0, 2)},
                            {r.rig.T_imu_cam.R(1, 0), r.rig.T_imu_cam.R(1, 1), r.rig.T_imu_cam.R(1, 2)},
                            {r.rig.T_imu_cam.R(2, 0), r.rig.T_imu_cam.R(2, 1), r.rig.T_imu_cam.R(2, 2)}}},

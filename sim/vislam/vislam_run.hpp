@@ -26,6 +26,22 @@ struct VislamRunOptions {
   /// `imu_T_cam` files are always read as stored.
   enum class CamTImu { Mixed, Rigid };
   CamTImu cam_t_imu = CamTImu::Mixed;
+  /// The frame of an `imu_T_cam` file's velocities (docs/vislam.md, "The axes of 03.npz").
+  /// `Flu` (default): they are forward-left-up, as the OXTS unit of KITTI-360 gives them, while
+  /// the extrinsic's IMU frame (KITTI-360's calib_cam_to_pose) is forward-right-down: both
+  /// velocities are rotated into it, (x, y, z) -> (x, -y, -z). `Stored`: taken in the extrinsic's
+  /// frame as stored. `cam_T_imu` files' velocities are always taken as stored.
+  enum class ImuTCamVelocities { Flu, Stored };
+  ImuTCamVelocities imu_t_cam_velocities = ImuTCamVelocities::Flu;
+  /// A constant gyro bias subtracted from every angular velocity sample (in the extrinsic's IMU
+  /// frame, after the axes above) before the filter and dead reckoning see it.
+  /// `None`: no correction. `Level`: the roll and pitch rate biases are the mean rates over the
+  /// drive, the yaw bias 0: a road vehicle ends as level as it started to within its change of
+  /// tilt, so the mean of the x and y rates over a drive of D seconds is their bias to within
+  /// (change of roll or pitch) / D (docs/vislam.md). `Given`: `gyro_bias` as set.
+  enum class GyroBias { None, Level, Given };
+  GyroBias gyro_bias_mode = GyroBias::None;
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();  ///< [rad/s]; with Level, filled by the run
   /// Localize mode: the known map, in the first camera's frame (what landmarks.csv holds).
   struct MapPoint {
     int id = -1;
@@ -53,6 +69,19 @@ struct VelocityNoise {
 };
 VelocityNoise estimateVelocityNoise(const VislamDataset& data);
 
+/// The body twist sample of frame k as the filter takes it: the file's velocities rotated into
+/// the extrinsic's IMU frame (VislamRunOptions::imu_t_cam_velocities) and the angular velocity
+/// less `gyro_bias` [rad/s].
+struct BodyTwist {
+  Eigen::Vector3d v_b = Eigen::Vector3d::Zero(), w_b = Eigen::Vector3d::Zero();
+};
+BodyTwist bodyTwistOf(const VislamDataset& data, std::size_t k, VislamRunOptions::ImuTCamVelocities axes,
+                      const Eigen::Vector3d& gyro_bias);
+
+/// VislamRunOptions::GyroBias::Level over the first `frames` frames (all if < 0): the mean x and
+/// y angular rates, with the axes applied, by the trapezoidal rule over time; z = 0.
+Eigen::Vector3d levelGyroBias(const VislamDataset& data, VislamRunOptions::ImuTCamVelocities axes, int frames = -1);
+
 /// One frame of a run.
 struct VislamFrame {
   double t = 0.0;             ///< time since the first frame [s]
@@ -79,6 +108,7 @@ struct VislamRunResult {
   std::string divergence;
   slam::InnovationHealthReport health;
   double seconds = 0.0;                   ///< filter time [s]; not deterministic
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();  ///< the bias subtracted [rad/s]
 };
 
 /// Run the filter in `options.filter.mode` and dead reckoning over the dataset. The world

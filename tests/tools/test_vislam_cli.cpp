@@ -140,3 +140,63 @@ TEST_CASE("on KITTI 07 VI-SLAM ends nearer the ground truth than dead reckoning"
   CHECK(slam < 0.75 * dr);
   fs::remove_all(out);
 }
+
+namespace {
+
+nlohmann::json summaryOf(const fs::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+// 03.npz (KITTI-360): its velocities are forward-left-up while its extrinsic's IMU frame is
+// forward-right-down (docs/vislam.md). Measured: 17685 gated observations with the velocities
+// as stored, 7892 with them turned into FRD; with the level gyro bias and linear noise 1 also,
+// 522 gated and a median frame residual of 5.0 px (32.2 px as stored).
+TEST_CASE("on 03.npz the FRD velocities halve the gated observations, and bias and noise bring the residuals near 0027.npz levels",
+          "[cli][vislam][scenario]") {
+  if (!fs::exists(kShared / "03.npz")) {
+    WARN("shared/external/vislam not found beside the checkout; test not run");
+    return;
+  }
+  const std::string file = (kShared / "03.npz").string();
+  auto gatedOf = [&](const std::string& options, const fs::path& out) {
+    const Result r = run("vislam " + file + " " + options + " --out " + out.string());
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    return summaryOf(out)["rejected"]["gated"].get<int>();
+  };
+  const fs::path stored = scratch("03_stored"), flu = scratch("03_flu"), tuned = scratch("03_tuned");
+  const int g_stored = gatedOf("--velocity-axes stored", stored);
+  const int g_flu = gatedOf("", flu);
+  const int g_tuned = gatedOf("--gyro-bias level --linear-noise 1", tuned);
+  INFO("gated: stored " << g_stored << ", flu " << g_flu << ", flu + level bias + linear noise 1: " << g_tuned);
+  CHECK(g_flu < g_stored / 2);
+  CHECK(g_tuned < g_flu / 5);
+  const nlohmann::json s = summaryOf(tuned);
+  CHECK(s["imu_T_cam_velocities"] == "flu");
+  CHECK(s["gyro_bias"]["mode"] == "level");
+  CHECK(s["gyro_bias"]["rad_per_s"][0].get<double>() == Approx(-0.00988).margin(5e-5));
+  CHECK(s["gyro_bias"]["rad_per_s"][2].get<double>() == 0.0);
+  const double median = s["residuals"]["median_frame_rms_px"].get<double>();
+  CHECK(median < 6.0);
+  CHECK(summaryOf(stored)["residuals"]["median_frame_rms_px"].get<double>() > 4.0 * median);
+  for (const fs::path& p : {stored, flu, tuned}) fs::remove_all(p);
+}
+
+TEST_CASE("slambot vislam refuses a malformed --gyro-bias by name, exit 2, nothing written", "[cli][vislam]") {
+  const fs::path out = scratch("bias");
+  for (const char* bad : {"1,2", "a,b,c", "1,2,3,4", "0.1,,0.2", "nan,0,0"}) {
+    INFO(bad);
+    const Result r = run("vislam " + kCut + " --gyro-bias " + bad + " --out " + out.string());
+    CHECK(r.code == 2);
+    CHECK(r.out.find("--gyro-bias: expected none, level or three numbers") != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+  }
+  const Result r = run("vislam " + kCut + " --gyro-bias 0.001,-0.002,0 --out " + out.string());
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  CHECK(summaryOf(out)["gyro_bias"]["rad_per_s"][1].get<double>() == -0.002);
+  fs::remove_all(out);
+}

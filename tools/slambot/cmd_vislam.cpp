@@ -1,7 +1,10 @@
 // `slambot vislam`: the visual-inertial EKF on SE(3) over a KITTI course dataset (.npz), with
 // dead reckoning beside it (docs/vislam.md, "Running it on KITTI").
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <stdexcept>
+#include <string>
 
 #include "cli_common.hpp"
 #include "sim/output_dir.hpp"
@@ -21,11 +24,35 @@ struct VislamArgs {
   std::string fej = "on";
   std::string error_form = "invariant";
   std::string cam_t_imu = "mixed";
+  std::string velocity_axes = "flu";  // 03.npz: the OXTS velocities against KITTI-360's FRD extrinsic (docs/vislam.md)
+  std::string gyro_bias = "none";     // none, level, or "x,y,z" [rad/s]
   std::string landmarks = "anchored_inverse_depth";  // KITTI 07: APE 7.32 m against 8.55 m with xyz (docs/vislam.md)
   std::string twist = "trapezoid";  // the course velocities are 10 Hz: the hold error is large in turns
   int iterations = 1;
   bool force = false;
 };
+
+// "x,y,z" in rad/s, each finite.
+Eigen::Vector3d parseGyroBias(const std::string& text) {
+  Eigen::Vector3d b;
+  std::size_t pos = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t end = i < 2 ? text.find(',', pos) : text.size();
+    const std::string part = end == std::string::npos ? std::string() : text.substr(pos, end - pos);
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (part.empty() || used != part.size() || !std::isfinite(v))
+      throw std::invalid_argument("--gyro-bias: expected none, level or three numbers x,y,z [rad/s]; got '" + text + "'");
+    b(i) = v;
+    pos = end + 1;
+  }
+  return b;
+}
 
 int runVislam(const VislamArgs& a) {
   if (!a.out.empty()) sim::checkOutputTarget(a.out, a.force);  // before the run
@@ -47,6 +74,16 @@ int runVislam(const VislamArgs& a) {
   o.pixel_sigma = a.pixel_sigma;
   o.cam_t_imu = a.cam_t_imu == "rigid" ? sim::VislamRunOptions::CamTImu::Rigid : sim::VislamRunOptions::CamTImu::Mixed;
   o.frames = a.frames;
+  o.imu_t_cam_velocities = a.velocity_axes == "stored" ? sim::VislamRunOptions::ImuTCamVelocities::Stored
+                                                       : sim::VislamRunOptions::ImuTCamVelocities::Flu;
+  if (a.gyro_bias == "none") {
+    o.gyro_bias_mode = sim::VislamRunOptions::GyroBias::None;
+  } else if (a.gyro_bias == "level") {
+    o.gyro_bias_mode = sim::VislamRunOptions::GyroBias::Level;
+  } else {
+    o.gyro_bias_mode = sim::VislamRunOptions::GyroBias::Given;
+    o.gyro_bias = parseGyroBias(a.gyro_bias);
+  }
   if (!a.map.empty()) {
     if (a.mode != "localize") throw std::invalid_argument("--map is for --mode localize");
     o.map = sim::readVislamMap(a.map);
@@ -74,6 +111,9 @@ int runVislam(const VislamArgs& a) {
               a.file.c_str(), sim::vislamKeysName(data.keys), data.size(), data.t.back() - data.t.front(),
               data.num_features, data.summary.observations, data.summary.min_observed, data.summary.max_observed);
   const sim::VislamRunResult r = sim::runVislamDataset(data, o);
+  if (o.gyro_bias_mode != sim::VislamRunOptions::GyroBias::None)
+    std::printf("gyro bias     %.3g %.3g %.3g rad/s subtracted (%s)\n", r.gyro_bias.x(), r.gyro_bias.y(), r.gyro_bias.z(),
+                a.gyro_bias == "level" ? "level: mean roll and pitch rates" : "given");
   if (!a.out.empty()) sim::writeVislamDirectory(data, r, o, a.out, a.force);
   std::printf("mode          %s, at most %d landmarks, pixel sd %g px\n", r.mode.c_str(), a.features, a.pixel_sigma);
   std::printf("rejected      %d non-positive disparity, %d too far, %d vertical mismatch, %d behind, %d gated\n",
@@ -135,6 +175,15 @@ const cli::RegisterCommand kVislam(37, [](CLI::App& app) -> std::function<int()>
                  "A cam_T_imu file's extrinsic: mixed (rotation IMU to camera, translation the camera in the IMU frame) or "
                  "rigid (a rigid transform, inverted); docs/vislam.md")
       ->check(CLI::IsMember({"mixed", "rigid"}))
+      ->capture_default_str();
+  c->add_option("--velocity-axes", a->velocity_axes,
+                 "An imu_T_cam file's velocities: flu (forward-left-up, rotated into the extrinsic's forward-right-down IMU "
+                 "frame; KITTI-360) or stored (in the extrinsic's frame as stored); docs/vislam.md")
+      ->check(CLI::IsMember({"flu", "stored"}))
+      ->capture_default_str();
+  c->add_option("--gyro-bias", a->gyro_bias,
+                 "Constant gyro bias subtracted from the angular velocity: none, level (the mean roll and pitch rates of the "
+                 "drive; docs/vislam.md) or x,y,z [rad/s]")
       ->capture_default_str();
   c->add_option("--landmarks", a->landmarks,
                  "Landmark parametrization: xyz, or anchored_inverse_depth (needs --error-form invariant; docs/vislam.md)")
