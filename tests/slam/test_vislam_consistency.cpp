@@ -3,7 +3,11 @@
 // reckoning's error growing beside SLAM's bounded one.
 #include <catch2/catch.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
 
 #include "slam/util/chi_square.hpp"
 #include "tests/slam/vislam_sim.hpp"
@@ -116,14 +120,112 @@ TEST_CASE("vislam consistency: SLAM with anchored inverse-depth landmarks, mean 
   }
 }
 
-// Measured (docs/vislam.md): 0.887 / 0.883 / 0.907 of frames in band at seeds 1 / 100001 /
-// 200001 (ANEES 5.77 / 6.62 / 5.56): it fails at two seeds, as the XYZ forms do.
-TEST_CASE("vislam consistency over 50 runs: anchored inverse-depth SLAM, >= 90% of frames in the band at three seeds", "[vislam][statistical][slow]") {
-  slam_test::VislamSim s;
-  for (std::uint64_t seed : {1u, 100001u, 200001u}) {
-    const Anees a = anees(s, VislamMode::Slam, 50, seed, VislamErrorForm::Invariant, VislamLandmarks::AnchoredInverseDepth);
-    std::printf("anchored inverse depth, slam, 50 runs from seed %llu: %.3f of %d frames in [%.3f, %.3f] (%.3f above), ANEES %.3f\n",
-                static_cast<unsigned long long>(seed), a.fraction_in_band, s.frames, a.lo, a.hi, a.fraction_above, a.mean);
-    CHECK(a.fraction_in_band >= 0.9);
+// Anchored inverse-depth SLAM (invariant form), 50 runs at each of the seeds 1, 100001 and
+// 200001 (150 runs). The frames-in-band fraction of one 50-run batch is a weak statistic here:
+// the loop's landmarks stay in the state, so a run's NEES is strongly autocorrelated (lag 10:
+// 0.69, lag 100: 0.29) and whole stretches of frames leave the band together. Measured: 0.887 /
+// 0.883 / 0.907 in band, while a filter that is consistent by construction, with the same
+// autocorrelation, reaches 0.9 in only 82% of 50-run batches (docs/vislam.md, "The second
+// simulator"). So the test asserts statistics whose size is known:
+// - the pooled ANEES of the 150 runs equals the dof: |ANEES - 6| < 1.96 se, se from the runs'
+//   own time-averaged NEES (independent across runs), size 5%; measured 5.98, se 0.18;
+// - the per-frame NEES exceeds the chi-square(6) 0.9 and 0.99 quantiles as often as it should,
+//   within 2.58 se each (size 1% each); measured 0.097 and 0.0080;
+// - the mean over the three seeds of the fraction of frames in band is not below the 1%
+//   quantile of its null distribution, simulated (400 triples of 50-run batches, seed 7) from
+//   chi-square(6) processes with the measured autocorrelation.
+namespace {
+
+// The per-frame NEES of `runs` runs from `seed` (runs x frames).
+Eigen::MatrixXd neesMatrix(const slam_test::VislamSim& s, int runs, std::uint64_t seed) {
+  VislamOptions o;
+  o.mode = VislamMode::Slam;
+  o.error_form = VislamErrorForm::Invariant;
+  o.landmarks = VislamLandmarks::AnchoredInverseDepth;
+  o.drop_after_frames = 1000;
+  Eigen::MatrixXd N(runs, s.frames);
+  for (int r = 0; r < runs; ++r) {
+    const auto score = slam_test::runVislam(s, slam_test::simulateVislam(s, seed + static_cast<std::uint64_t>(r)), o);
+    REQUIRE_FALSE(score.diverged);
+    for (int k = 0; k < s.frames; ++k) N(r, k) = score.nees[static_cast<std::size_t>(k)];
   }
+  return N;
+}
+
+double fractionInBand(const Eigen::MatrixXd& N, double lo, double hi) {
+  const Eigen::RowVectorXd a = N.colwise().mean();
+  int in = 0;
+  for (int k = 0; k < a.size(); ++k) in += a(k) >= lo && a(k) <= hi;
+  return static_cast<double>(in) / static_cast<double>(a.size());
+}
+
+}  // namespace
+
+TEST_CASE("vislam consistency over 150 runs: anchored inverse-depth SLAM has the NEES of a consistent filter", "[vislam][statistical][slow]") {
+  slam_test::VislamSim s;
+  const int runs = 50, T = s.frames, dof = 6;
+  const double lo = chiSquareQuantile(0.025, dof * runs) / runs, hi = chiSquareQuantile(0.975, dof * runs) / runs;
+  std::vector<Eigen::MatrixXd> batches;
+  double mean_fraction = 0.0;
+  for (std::uint64_t seed : {1u, 100001u, 200001u}) {
+    batches.push_back(neesMatrix(s, runs, seed));
+    const double f = fractionInBand(batches.back(), lo, hi);
+    mean_fraction += f / 3.0;
+    std::printf("anchored inverse depth, slam, 50 runs from seed %llu: %.3f of %d frames in [%.3f, %.3f], ANEES %.3f\n",
+                static_cast<unsigned long long>(seed), f, T, lo, hi, batches.back().mean());
+  }
+  Eigen::MatrixXd N(3 * runs, T);
+  N << batches[0], batches[1], batches[2];
+  const int R = static_cast<int>(N.rows());
+
+  // Pooled ANEES against the dof, with the standard error of the runs' time averages.
+  const Eigen::VectorXd run_mean = N.rowwise().mean();
+  const double anees = run_mean.mean();
+  const double se = std::sqrt((run_mean.array() - anees).square().sum() / (R - 1) / R);
+  std::printf("pooled over %d runs: ANEES %.3f, se %.3f\n", R, anees, se);
+  CHECK(std::abs(anees - dof) < 1.96 * se);
+
+  // Exceedances of the chi-square quantiles, each with the se of the runs' own exceedance rates.
+  for (double q : {0.9, 0.99}) {
+    const double th = chiSquareQuantile(q, dof);
+    const Eigen::VectorXd rate = (N.array() > th).cast<double>().rowwise().mean();
+    const double m = rate.mean(), se_q = std::sqrt((rate.array() - m).square().sum() / (R - 1) / R);
+    std::printf("NEES above the chi-square(6) %.2f quantile: %.4f of frames (expected %.3f, se %.4f)\n", q, m, 1 - q, se_q);
+    CHECK(std::abs(m - (1 - q)) < 2.58 * se_q);
+  }
+
+  // The null distribution of the frames-in-band fraction: NEES = |e_k|^2 with e a 6-vector whose
+  // components are Gaussian processes of autocorrelation rho_e(l) = sqrt(rho_NEES(l)) (for a
+  // chi-square of Gaussians, corr(|e_k|^2, |e_k+l|^2) = rho_e(l)^2), rho_NEES measured on N.
+  const Eigen::MatrixXd D = N.rowwise() - N.colwise().mean();
+  const double var = D.array().square().mean();
+  Eigen::VectorXd rho(T);
+  for (int l = 0; l < T; ++l)
+    rho(l) = std::sqrt(std::max(0.0, (D.leftCols(T - l).array() * D.rightCols(T - l).array()).mean() / var));
+  Eigen::MatrixXd C(T, T);
+  for (int i = 0; i < T; ++i)
+    for (int j = 0; j < T; ++j) C(i, j) = rho(std::abs(i - j));
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C);
+  const Eigen::MatrixXd L = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  slam::Rng rng(7, 0, "null");
+  std::vector<double> null_means;
+  for (int trial = 0; trial < 400; ++trial) {
+    double m = 0.0;
+    for (int b = 0; b < 3; ++b) {
+      Eigen::MatrixXd Z(T, dof * runs);
+      for (int c = 0; c < Z.cols(); ++c)
+        for (int k = 0; k < T; ++k) Z(k, c) = rng.normal();
+      const Eigen::MatrixXd E = L * Z;  // column r * dof + d: component d of run r
+      Eigen::MatrixXd nees = Eigen::MatrixXd::Zero(runs, T);
+      for (int r = 0; r < runs; ++r)
+        for (int d = 0; d < dof; ++d) nees.row(r) += E.col(r * dof + d).array().square().matrix().transpose();
+      m += fractionInBand(nees, lo, hi) / 3.0;
+    }
+    null_means.push_back(m);
+  }
+  std::sort(null_means.begin(), null_means.end());
+  const double q01 = null_means[static_cast<std::size_t>(0.01 * null_means.size())];
+  std::printf("frames in band, mean over the three seeds: %.3f; its null 1%% / 50%% quantiles %.3f / %.3f\n", mean_fraction,
+              q01, null_means[null_means.size() / 2]);
+  CHECK(mean_fraction >= q01);
 }
