@@ -91,7 +91,10 @@ void BM_VislamFrame(benchmark::State& state) {
 // form, at most 200 landmarks, W from the data, 1.5 px), filter time per frame; the baseline
 // in the same run is one dense product of the XYZ state's size (606 x 606 times 606 x 606).
 // Arg 1: the defaults of `slambot vislam` (anchored inverse-depth landmarks, trapezoidal twist;
-// their state also holds the anchors); arg 0: XYZ landmarks and the hold.
+// their state also holds the anchors); arg 0: XYZ landmarks and the hold. Second arg: the
+// landmark cap N (`--features`); the drive's frames see 25-120 features and a landmark leaves
+// after 10 frames unseen, so the state holds fewer than N once N passes what the drive keeps
+// (counter mean_landmarks). The baseline's size follows N (6 + 3N).
 void BM_VislamKitti07(benchmark::State& state) {
   const std::string path = SLAMBOT_SOURCE_DIR "/../shared/external/vislam/0027.npz";
   if (!std::filesystem::exists(path)) {
@@ -104,6 +107,7 @@ void BM_VislamKitti07(benchmark::State& state) {
   o.filter.max_depth = 60.0;
   o.filter.W = sim::estimateVelocityNoise(data).W();
   o.pixel_sigma = 1.5;
+  o.filter.max_landmarks = static_cast<int>(state.range(1));
   if (state.range(0) == 1) {
     o.filter.landmarks = slam::VislamLandmarks::AnchoredInverseDepth;
     o.filter.twist_integration = slam::VislamTwistIntegration::Trapezoid;
@@ -112,22 +116,32 @@ void BM_VislamKitti07(benchmark::State& state) {
   const double product_ms = 1e3 * denseProductSeconds(n, n, n);
   double filter_s = 0.0;
   std::size_t frames = 0;
+  double landmarks = 0.0;
   for (auto _ : state) {
     const sim::VislamRunResult r = sim::runVislamDataset(data, o);
     filter_s += r.seconds;
     frames += r.frames.size();
+    for (const sim::VislamFrame& f : r.frames) landmarks += f.report.landmarks;
     benchmark::DoNotOptimize(r.frames.back().T_wi.t.x());
   }
   const double ms_per_frame = 1e3 * filter_s / static_cast<double>(frames);
   state.counters["filter_ms_per_frame"] = ms_per_frame;
   state.counters["dense_product_ms"] = product_ms;
   state.counters["frame_over_product"] = ms_per_frame / product_ms;
+  state.counters["mean_landmarks"] = landmarks / static_cast<double>(frames);
   state.counters["faster_than_data_rate"] = (data.t.back() - data.t.front()) / (filter_s / state.iterations());
 }
 
 }  // namespace
 
-BENCHMARK(BM_VislamKitti07)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_VislamKitti07)
+    ->Args({0, 200})
+    ->Args({1, 100})
+    ->Args({1, 200})
+    ->Args({1, 400})
+    ->Args({1, 800})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
 BENCHMARK(BM_VislamFrame)
     ->ArgsProduct({{100, 200, 400, 800}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
