@@ -15,10 +15,11 @@ PlanarObserveResult observePlanar(const Scenario& scenario, const PlanarObserveO
   if (!scenario.planar) throw std::invalid_argument("observePlanar: not a planar robot scenario (no robot: section)");
   using T = EstimatorConfig::Type;
   const T type = scenario.estimator.type;
-  if (type == T::RobocentricEkf || type == T::FastSlam)
+  if (type == T::FastSlam)
     throw std::invalid_argument(std::string("estimator type '") + estimatorTypeName(type) +
-                                "' records no EKF-SLAM Jacobians: the observability study takes ekf_slam, ideal_ekf, "
-                                "fej_ekf or oc_ekf");
+                                "' linearises no joint system (its poses are samples, each particle's landmarks small "
+                                "EKFs conditioned on them; docs/planar-slam.md, section 5): the observability study takes "
+                                "ekf_slam, ideal_ekf, fej_ekf, oc_ekf or robocentric_ekf");
   if (o.window < 0) throw std::invalid_argument("observePlanar: window must be >= 0 frames");
   Scenario s = scenario;
   s.estimator.observability_from = std::max(0.0, o.from);

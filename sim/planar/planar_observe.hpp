@@ -38,8 +38,8 @@ struct PlanarObserveResult {
   std::vector<PlanarObserveWindow> windows;
 };
 
-/// Throws std::invalid_argument when the scenario is not a planar one or its filter records no
-/// Jacobians (robocentric_ekf, fastslam).
+/// Throws std::invalid_argument when the scenario is not a planar one or its filter linearises
+/// no joint system (fastslam). robocentric_ekf's columns are [x_W^R, landmarks in the robot frame].
 PlanarObserveResult observePlanar(const Scenario& scenario, const PlanarObserveOptions& options);
 
 nlohmann::json planarObserveSummary(const Scenario& scenario, const PlanarObserveResult& r);

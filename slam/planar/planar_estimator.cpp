@@ -121,8 +121,11 @@ void PlanarSlamEstimator::propagateTo(double t) {
   bool ok = true;
   const PlanarTruth truth = truthAt(t, &ok);
   filter_->visit([&](auto& f) { f.propagate(d, Q, ok ? &truth : nullptr); });
-  if (window_)
+  if (window_) {
     if (const auto* ekf = std::get_if<PlanarEkfSlam>(&filter_->f)) window_->addPropagation(ekf->lastPropagationJacobian());
+    if (const auto* rc = std::get_if<RobocentricEkfSlam>(&filter_->f))
+      window_->addPropagation(rc->lastWorldTransition(), rc->lastLandmarkTransitions());
+  }
   if (!filter_->visit([](const auto& f) { return f.pose().allFinite(); })) divergence_ = "non-finite pose after a propagation";
 }
 
@@ -184,6 +187,11 @@ bool PlanarSlamEstimator::process(const SensorEvent& event) {
     report_.nis = u.nis_dof > 0 ? u.nis : 0.0;
     report_.nis_dof = u.nis_dof;
     if (!u.ok) divergence_ = "innovation covariance not positive definite";
+    if ((!window_ || window_restart_) && options_.observability_from >= 0.0 && scan->t >= options_.observability_from) {
+      window_ = std::make_unique<PlanarObservabilityWindow>(rc->landmarkIds());
+      window_restart_ = false;
+    }
+    if (window_) window_->addMeasurements(rc->lastMeasurementJacobians());
   } else {
     const FastSlamUpdateReport u = std::get<FastSlam>(filter_->f).observe(z, nullptr);
     report_.matched = u.updated;

@@ -68,7 +68,7 @@ struct PlanarEstimatorOptions {
   Vec3 initial_pose = Vec3::Zero();        ///< [m, m, rad]
   Mat3 initial_covariance = Mat3::Zero();  ///< [m^2, m^2, rad^2]; zero: the start defines the frame
   FastSlamOptions fastslam;       ///< Filter::FastSlam: particles and resampling threshold
-  /// Observability (Filter::Ekf): from the scan at this time on [s], the Jacobians the filter
+  /// Observability (the EKFs, robocentric included): from the scan at this time on [s], the Jacobians the filter
   /// used are stacked over the landmarks in the state then (PlanarObservabilityWindow);
   /// negative: off.
   double observability_from = -1.0;
@@ -105,7 +105,7 @@ class PlanarSlamEstimator : public Estimator {
   /// The current observability window (null before observability_from or without it).
   const PlanarObservabilityWindow* observability() const { return window_.get(); }
   /// Close the current window: a new one starts at the next scan, over the landmarks in the
-  /// state then (Filter::Ekf; the others record no Jacobians).
+  /// state then (the EKFs, world-frame and robocentric; FastSLAM records no Jacobians).
   void restartObservability();
   /// The association's counts so far (valid only with an association other than known).
   const AssociationCounts& associationCounts() const { return association_; }

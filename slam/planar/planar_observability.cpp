@@ -5,7 +5,8 @@
 
 namespace slam {
 
-PlanarObservabilityWindow::PlanarObservabilityWindow(const std::vector<int>& landmark_ids) : ids_(landmark_ids) {}
+PlanarObservabilityWindow::PlanarObservabilityWindow(const std::vector<int>& landmark_ids)
+    : ids_(landmark_ids), Phi_landmark_prod_(landmark_ids.size(), Mat2::Identity()) {}
 
 void PlanarObservabilityWindow::addMeasurements(const std::vector<PlanarMeasurementJacobian>& H) {
   const int n = 3 + 2 * static_cast<int>(ids_.size());
@@ -13,15 +14,26 @@ void PlanarObservabilityWindow::addMeasurements(const std::vector<PlanarMeasurem
     const auto it = std::find(ids_.begin(), ids_.end(), m.landmark);
     if (it == ids_.end()) continue;
     const int col = 3 + 2 * static_cast<int>(it - ids_.begin());
-    // Landmarks do not move: the landmark columns of Phi's product are the identity.
+    // World-frame landmarks do not move (their block of Phi's product stays the identity);
+    // robocentric ones carry theirs.
     Eigen::MatrixXd row = Eigen::MatrixXd::Zero(2, n);
     row.leftCols<3>() = m.H_R * Phi_prod_;
-    row.middleCols<2>(col) = m.H_L;
+    row.middleCols<2>(col) = m.H_L * Phi_landmark_prod_[static_cast<std::size_t>(it - ids_.begin())];
     blocks_.push_back(std::move(row));
   }
 }
 
 void PlanarObservabilityWindow::addPropagation(const Mat3& Phi_R) { Phi_prod_ = Phi_R * Phi_prod_; }
+
+void PlanarObservabilityWindow::addPropagation(const Mat3& Phi_W, const std::vector<std::pair<int, Mat2>>& Phi_landmarks) {
+  Phi_prod_ = Phi_W * Phi_prod_;
+  for (const auto& [id, Phi] : Phi_landmarks) {
+    const auto it = std::find(ids_.begin(), ids_.end(), id);
+    if (it == ids_.end()) continue;
+    Mat2& prod = Phi_landmark_prod_[static_cast<std::size_t>(it - ids_.begin())];
+    prod = Phi * prod;
+  }
+}
 
 PlanarObservabilityReport PlanarObservabilityWindow::report(double relative_tolerance) const {
   PlanarObservabilityReport r;

@@ -7,6 +7,7 @@
 // Roumeliotis (IJRR 2010, section 4) show that the standard EKF's linearisation has only 2.
 
 #include <Eigen/Core>
+#include <utility>
 #include <vector>
 
 #include "slam/planar/planar_ekf_slam.hpp"
@@ -22,7 +23,10 @@ struct PlanarObservabilityReport {
 };
 
 /// Accumulates O over a window for a fixed set of landmarks (columns [x_R, then 2 per landmark
-/// in the given order]); measurements of other landmarks are left out.
+/// in the given order]); measurements of other landmarks are left out. The first 3 columns are
+/// the world-frame robot pose x_R (EKF-SLAM: landmarks do not move, Phi's landmark blocks are
+/// the identity), or, for the robocentric filter, the world frame seen from the robot x_W^R
+/// (every element moves: Phi is block diagonal, one block per element).
 class PlanarObservabilityWindow {
  public:
   explicit PlanarObservabilityWindow(const std::vector<int>& landmark_ids);
@@ -30,6 +34,10 @@ class PlanarObservabilityWindow {
   void addMeasurements(const std::vector<PlanarMeasurementJacobian>& H);
   /// The robot block of Phi from the current step to the next (landmarks: identity).
   void addPropagation(const Mat3& Phi_R);
+  /// The robocentric filter's transition: Phi_W of x_W^R and the 2 x 2 blocks of the landmarks
+  /// (by id; landmarks of the window missing here keep their block, a landmark not of the window
+  /// is ignored).
+  void addPropagation(const Mat3& Phi_W, const std::vector<std::pair<int, Mat2>>& Phi_landmarks);
   /// Singular values and null-space dimension. Relative tolerance: the default 1e-9 sits
   /// between rounding (the exact null directions of FEJ, OC and the ideal EKF measure
   /// <= 1.1e-16 relative over a loop of Huang's circles) and the direction the standard EKF
@@ -40,6 +48,7 @@ class PlanarObservabilityWindow {
   std::vector<int> ids_;
   std::vector<Eigen::MatrixXd> blocks_;  // stacked rows, each 2 x columns
   Mat3 Phi_prod_ = Mat3::Identity();     // Phi_{k-1} ... Phi_k0 (robot block)
+  std::vector<Mat2> Phi_landmark_prod_;  // the same per landmark (identity unless robocentric)
 };
 
 }  // namespace slam

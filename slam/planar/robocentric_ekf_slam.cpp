@@ -58,6 +58,7 @@ void RobocentricEkfSlam::propagate(const Vec3& d, const Mat3& Q_d, const PlanarT
     Eigen::MatrixXd F;
   };
   std::vector<ElementJacobian> blocks;
+  last_F_L_.clear();
   Eigen::MatrixXd G(n, 3);
   Mat3 J_inv_d;
   const Vec3 d_inv = invertPose(d, &J_inv_d);
@@ -65,6 +66,7 @@ void RobocentricEkfSlam::propagate(const Vec3& d, const Mat3& Q_d, const PlanarT
     Mat3 J_a, J_b;
     const Vec3 x_new = composePoses(d_inv, state_.segment(world_), &J_a, &J_b);
     blocks.push_back({0, 3, J_b});
+    last_F_W_ = J_b;
     G.topRows<3>() = J_a * J_inv_d;
     state_.segment(world_) = x_new;
   }
@@ -74,6 +76,7 @@ void RobocentricEkfSlam::propagate(const Vec3& d, const Mat3& Q_d, const PlanarT
     Mat2 J_p;
     const Vec2 p_new = pointToNextFrame(d, state_.segment(b.id), &J_d, &J_p);
     blocks.push_back({b.offset, 2, J_p});
+    last_F_L_.emplace_back(id, J_p);
     G.middleRows<2>(b.offset) = J_d;
     state_.segment(b.id) = p_new;
   }
@@ -91,6 +94,7 @@ UpdateReport RobocentricEkfSlam::observe(const std::vector<RangeBearingObservati
                      .asDiagonal();
   const Vec3 origin = Vec3::Zero();
   std::vector<Measurement> batch;
+  last_H_.clear();
   for (const RangeBearingObservation& o : zs) {
     if (o.landmark < 0) throw std::invalid_argument("RobocentricEkfSlam::observe: landmark id must be >= 0");
     auto it = landmarks_.find(o.landmark);
@@ -109,6 +113,7 @@ UpdateReport RobocentricEkfSlam::observe(const std::vector<RangeBearingObservati
     m.H = {{it->second, 0, H_L}};
     m.tag = o.landmark;
     batch.push_back(std::move(m));
+    last_H_.push_back({o.landmark, Mat23::Zero(), H_L});
   }
   UpdateReport rep;
   if (!batch.empty()) {

@@ -167,7 +167,7 @@ TEST_CASE("a planar batch scores the pose in 3 dof and the landmarks in 2, the s
 }
 
 TEST_CASE("slambot observe on huang_circles: the standard EKF's linearisation has 2 unobservable directions, "
-          "ideal/FEJ/OC 3", "[planar][scenario][observability]") {
+          "ideal/FEJ/OC/robocentric 3", "[planar][scenario][observability]") {
   // Seed 1, run 0, two windows of 260 scans from t = 300 s (each about one loop, every landmark
   // in the state). Measured (standard): 3rd smallest singular value 9.3e-5 and 1.2e-4 of the
   // largest; the exact null directions of the others <= 1e-15.
@@ -184,8 +184,23 @@ TEST_CASE("slambot observe on huang_circles: the standard EKF's linearisation ha
       CHECK(w.unobservable == (std::string(type) == "ekf_slam" ? 2 : 3));
     }
   }
+  // The robocentric filter: O's x_W^R columns are zero (no observation involves the world frame
+  // and no landmark's motion does), so its three null directions are exact and are the true
+  // system's; the landmark columns are full rank.
+  {
+    const sim::Scenario s = loadFile(kHuang, {"duration=830", "estimator.type=robocentric_ekf"});
+    const sim::PlanarObserveResult r = sim::observePlanar(s, o);
+    REQUIRE(r.windows.size() == 2u);
+    for (const sim::PlanarObserveWindow& w : r.windows) {
+      INFO("4th smallest over the largest: " << w.smallest(0) << "; 3rd: " << w.smallest(1));
+      CHECK(w.columns == 43);
+      CHECK(w.unobservable == 3);
+      CHECK(w.smallest(1) == 0.0);
+      CHECK(w.smallest(0) > 1e-6);
+    }
+  }
   const sim::Scenario fs_ = loadFile(kHuang, {"estimator.type=fastslam"});
-  CHECK_THROWS_AS(sim::observePlanar(fs_, o), std::invalid_argument);
+  CHECK_THROWS_WITH(sim::observePlanar(fs_, o), Catch::Contains("linearises no joint system"));
 }
 
 TEST_CASE("planar scenario mistakes are refused with the place named", "[planar][scenario][unit]") {

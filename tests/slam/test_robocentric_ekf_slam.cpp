@@ -68,6 +68,23 @@ TEST_CASE("robocentric propagation equals F P F^T + G Q G^T of the state map's n
                                                   WrapFirstHeading{});
   const Eigen::MatrixXd P_pose = J * f.state().P().topLeftCorner<3, 3>() * J.transpose();
   CHECK_MATRIX_NEAR(f.poseCovariance(), P_pose, 1e-9);
+  // The transitions recorded for the observability analysis are the blocks of the numeric Fx.
+  CHECK_MATRIX_NEAR(f.lastWorldTransition(), Fx.topLeftCorner(3, 3), 1e-7);
+  REQUIRE(f.lastLandmarkTransitions().size() == 2u);
+  for (int i = 0; i < 2; ++i) {
+    CHECK(f.lastLandmarkTransitions()[i].first == i);
+    CHECK_MATRIX_NEAR(f.lastLandmarkTransitions()[i].second, Fx.block(3 + 2 * i, 3 + 2 * i, 2, 2), 1e-7);
+  }
+  // So are the recorded measurement Jacobians: H_L of the landmark at its estimate, nothing on x_W^R.
+  const Eigen::VectorXd x1 = f.state().x();
+  f.observe({{1, Vec2(3.4, -2.8)}});
+  REQUIRE(f.lastMeasurementJacobians().size() == 1u);
+  const slam::PlanarMeasurementJacobian& m = f.lastMeasurementJacobians()[0];
+  CHECK(m.landmark == 1);
+  CHECK(m.H_R.isZero(0.0));
+  const Eigen::MatrixXd H = slam::numericJacobian([](const Vec2& p) { return slam::rangeBearing(Vec3::Zero(), p); },
+                                                  Vec2(x1.segment<2>(5)));
+  CHECK_MATRIX_NEAR(m.H_L, H, 1e-7);
 }
 
 TEST_CASE("Huang's circles, 20 runs x 500 steps: the robocentric EKF is more accurate than the standard EKF",
