@@ -44,3 +44,7 @@ add_test(NAME bench_scaling_plot
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 # The media plugin (render/gl/media_plugin.hpp) is loaded by the verbs that need it and no other.
 add_test(NAME media_plugin_loading COMMAND ${CMAKE_SOURCE_DIR}/tools/check_media_loading $<TARGET_FILE:slambot>)
+# Every Catch2 test case of the default run is registered under its own name: a name that
+# catch_discover_tests mangles (a ';' cuts it) would register entries that run nothing and pass.
+add_test(NAME catch_test_names
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/check_test_names ${CMAKE_BINARY_DIR} $<TARGET_FILE:slambot_tests>)
