@@ -61,11 +61,11 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_path(GL_HEADER_DIR GL/gl.h REQUIRED)
 # libzip: the .npz archives of real datasets (sim/io/npz).
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
-# OpenCV: the image front end slam/frontend (imgproc, video), PNG files of `slambot render`
+# OpenCV: the image front end slam/frontend (imgproc, features2d, video), PNG files of `slambot render`
 # (imgcodecs, in viz/), overlays and Motion-JPEG videos of viz/ (imgproc, videoio) and reference
 # implementations in the tests. Debian's CMake config for OpenCV comes with the whole libopencv-dev; the per-module
 # -dev packages suffice here.
-set(SLAMBOT_OPENCV_MODULES core imgproc imgcodecs calib3d video videoio)
+set(SLAMBOT_OPENCV_MODULES core imgproc features2d imgcodecs calib3d video videoio)
 find_package(OpenCV QUIET COMPONENTS ${SLAMBOT_OPENCV_MODULES})
 if(NOT OpenCV_FOUND)
   find_path(OpenCV_INCLUDE_DIRS opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
@@ -84,7 +84,7 @@ foreach(m ${SLAMBOT_OPENCV_MODULES})
     set(SLAMBOT_OPENCV_${m} ${OPENCV_${m}_LIB})
   endif()
 endforeach()
-set(SLAMBOT_OPENCV_LIGHT ${SLAMBOT_OPENCV_video} ${SLAMBOT_OPENCV_imgproc} ${SLAMBOT_OPENCV_core})
+set(SLAMBOT_OPENCV_LIGHT ${SLAMBOT_OPENCV_video} ${SLAMBOT_OPENCV_features2d} ${SLAMBOT_OPENCV_imgproc} ${SLAMBOT_OPENCV_core})
 include(GNUInstallDirs)
 
 # Version string compiled into outputs (summary.json): project version plus the git commit

@@ -396,6 +396,9 @@ void readSensor(MapReader& r, SensorConfig& s) {
     slam::FrontEndOptions& o = s.frontend;
     using M = slam::SearchMethod;
     f->choice<M>("method", o.method, {{"active", M::kActive}, {"klt", M::kKlt}});
+    using D = slam::Detector;
+    f->choice<D>("detector", o.detector, {{"shi_tomasi", D::kShiTomasi}, {"fast", D::kFast}, {"orb", D::kOrb}});
+    f->integer("fast_threshold", o.fast_threshold, 1, Need::Optional, 255);
     f->integer("max_features", o.max_features, 1, Need::Optional, kMaxTrackers);
     f->integer("grid_cols", o.grid_cols, 1, Need::Optional, kMaxSmallCount);
     f->integer("grid_rows", o.grid_rows, 1, Need::Optional, kMaxSmallCount);

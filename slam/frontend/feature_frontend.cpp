@@ -5,6 +5,7 @@
 #include <cassert>
 #include <cmath>
 #include <map>
+#include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
@@ -254,9 +255,31 @@ std::vector<FeatureMeasurement> FrontEnd::detectNew(const GrayImage& img, int fr
     }
   if (free_cells == 0) return out;
   std::vector<cv::Point2f> corners;
-  // No cap on the count (0): a cap would fill the first rows of cells with tied corners.
-  cv::goodFeaturesToTrack(cur, corners, 0, options_.quality_level,
-                          options_.min_distance_px, mask, options_.block_size);
+  if (options_.detector == Detector::kShiTomasi) {
+    // No cap on the count (0): a cap would fill the first rows of cells with tied corners.
+    cv::goodFeaturesToTrack(cur, corners, 0, options_.quality_level,
+                            options_.min_distance_px, mask, options_.block_size);
+  } else {
+    std::vector<cv::KeyPoint> kps;
+    if (options_.detector == Detector::kFast) {
+      cv::FAST(cur, kps, options_.fast_threshold, true);
+    } else {
+      // ORB's own cap (nfeatures) is generous: the grid and max_features below choose.
+      const cv::Ptr<cv::ORB> orb = cv::ORB::create(2000, 1.2f, 8, 31, 0, 2, cv::ORB::HARRIS_SCORE, 31, options_.fast_threshold);
+      orb->detect(cur, kps, mask);
+    }
+    // Strongest first; ties by position, so the order does not depend on the detector's.
+    std::sort(kps.begin(), kps.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+      if (a.response != b.response) return a.response > b.response;
+      if (a.pt.y != b.pt.y) return a.pt.y < b.pt.y;
+      return a.pt.x < b.pt.x;
+    });
+    for (const cv::KeyPoint& k : kps) {
+      const int u = static_cast<int>(std::lround(k.pt.x)), v = static_cast<int>(std::lround(k.pt.y));
+      if (u < 0 || v < 0 || u >= img.width || v >= img.height || mask.at<unsigned char>(v, u) == 0) continue;
+      corners.push_back(k.pt);
+    }
+  }
   const int h = options_.patch_size / 2;
   const double d2 = options_.min_distance_px * options_.min_distance_px;
   const std::size_t n_old = impl_->tracks.size();
@@ -266,7 +289,10 @@ std::vector<FeatureMeasurement> FrontEnd::detectNew(const GrayImage& img, int fr
     const int cell = cellOf(uv, img.width, img.height);
     if (in_cell[cell] >= options_.max_new_per_cell) continue;
     bool close = false;
-    for (std::size_t i = 0; i < n_old && !close; ++i) close = (impl_->tracks[i].uv - uv).squaredNorm() < d2;
+    // goodFeaturesToTrack spaces its corners itself; FAST's and ORB's are spaced here, from the
+    // live tracks and from the new ones taken before.
+    const std::size_t n_check = options_.detector == Detector::kShiTomasi ? n_old : impl_->tracks.size();
+    for (std::size_t i = 0; i < n_check && !close; ++i) close = (impl_->tracks[i].uv - uv).squaredNorm() < d2;
     if (close) continue;
     ++in_cell[cell];
     FeatureTrack f;

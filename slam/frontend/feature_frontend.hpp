@@ -22,18 +22,27 @@ enum class SearchMethod {
   kKlt,     ///< pyramidal Lucas-Kanade from the previous frame (cv::calcOpticalFlowPyrLK)
 };
 
+/// How new features are detected in the free cells.
+enum class Detector {
+  kShiTomasi,  ///< minimum eigenvalue of the structure tensor (cv::goodFeaturesToTrack), MonoSLAM's choice
+  kFast,       ///< FAST-9 segment test with non-maximum suppression (cv::FAST), ranked by its score
+  kOrb,        ///< ORB's oriented FAST over an 8-level pyramid, ranked by the Harris response (cv::ORB)
+};
+
 struct FrontEndOptions {
   SearchMethod method = SearchMethod::kActive;  ///< tracker; active search is the MonoSLAM way
   int max_features = 100;            ///< most live tracks kept; detection stops there; typical 50-200
   bool detect_in_track = true;       ///< track() also detects new features in free cells (else call detectNew)
 
-  // Detection (Shi-Tomasi, cv::goodFeaturesToTrack).
+  // Detection.
+  Detector detector = Detector::kShiTomasi;  ///< corner detector; the rest of the front end is the same
+  int fast_threshold = 20;           ///< FAST and ORB: intensity difference of the segment test [grey levels]; typical 10-40
   int grid_cols = 8;                 ///< free-region grid columns; detect only in cells with no live track; typical 8
   int grid_rows = 6;                 ///< free-region grid rows; typical 6
   int max_new_per_cell = 1;          ///< new features per free cell and call; typical 1-2
-  double quality_level = 0.01;       ///< minimum eigenvalue relative to the image's best corner [0, 1]; typical 0.01
+  double quality_level = 0.01;       ///< Shi-Tomasi: minimum eigenvalue relative to the image's best corner [0, 1]; typical 0.01
   double min_distance_px = 10.0;     ///< least distance between features (new and live) [px]; typical 8-15
-  int block_size = 3;                ///< structure-tensor window [px]; typical 3-5
+  int block_size = 3;                ///< Shi-Tomasi: structure-tensor window [px]; typical 3-5
   int border_px = 8;                 ///< no detection closer than this to the image edge [px]; >= patch_size / 2 + 1
 
   // Active search.

@@ -232,10 +232,11 @@ const RoomFrames& roomFrames() {
   return rf;
 }
 
-TrackingFigures trackRoom(slam::SearchMethod method, bool predict) {
+TrackingFigures trackRoom(slam::SearchMethod method, bool predict, slam::Detector detector = slam::Detector::kShiTomasi) {
   const RoomFrames& rf = roomFrames();
   slam::FrontEndOptions o;
   o.method = method;
+  o.detector = detector;
   slam::FrontEnd fe(o);
   struct Truth {
     Eigen::Vector3d p_w;
@@ -298,11 +299,17 @@ TEST_CASE("Front end on rendered room_static frames: tracking error and mismatch
     const char* name;
     slam::SearchMethod method;
     bool predict;
+    slam::Detector detector;
   };
-  for (const Case& c : {Case{"active, predicted 3 sigma ellipse", slam::SearchMethod::kActive, true},
-                        Case{"active, default window", slam::SearchMethod::kActive, false},
-                        Case{"KLT", slam::SearchMethod::kKlt, false}}) {
-    const TrackingFigures fig = trackRoom(c.method, c.predict);
+  using D = slam::Detector;
+  for (const Case& c : {Case{"active, predicted 3 sigma ellipse", slam::SearchMethod::kActive, true, D::kShiTomasi},
+                        Case{"active, default window", slam::SearchMethod::kActive, false, D::kShiTomasi},
+                        Case{"KLT", slam::SearchMethod::kKlt, false, D::kShiTomasi},
+                        Case{"FAST, active, predicted", slam::SearchMethod::kActive, true, D::kFast},
+                        Case{"ORB, active, predicted", slam::SearchMethod::kActive, true, D::kOrb},
+                        Case{"FAST, KLT", slam::SearchMethod::kKlt, false, D::kFast},
+                        Case{"ORB, KLT", slam::SearchMethod::kKlt, false, D::kOrb}}) {
+    const TrackingFigures fig = trackRoom(c.method, c.predict, c.detector);
     const double rate = fig.measured ? static_cast<double>(fig.mismatched) / fig.measured : 1.0;
     INFO(c.name << ": " << fig.detected << " detected (" << fig.no_truth << " without truth), " << fig.measured
                 << " tracked measurements, median " << fig.median_px << " px, 95th " << fig.p95_px
