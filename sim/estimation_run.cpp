@@ -259,6 +259,8 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
     const slam::FrontEndOptions& fo = scenario.sensor.frontend;
     j["image"]["frontend"] = {{"method", fo.method == slam::SearchMethod::kKlt ? "klt" : "active"},
                               {"max_features", fo.max_features}};
+    if (fo.detector != slam::Detector::kShiTomasi)  // the default is not written, so older outputs stay as they were
+      j["image"]["frontend"]["detector"] = fo.detector == slam::Detector::kFast ? "fast" : "orb";
   }
   if (r.classified) {
     const slam::ClassifierOptions& co = scenario.estimator.monoslambot.classifier;
