@@ -66,8 +66,19 @@ struct TrajectoryConfig {
   double mount_pitch = 0.0;           ///< camera pitch on its mount [rad]
 };
 
-/// Hand-shake: smooth band-limited perturbation composed on the camera side of the base pose.
+/// Perturbation composed on the camera side of the base pose: the band-limited hand-shake
+/// (sinusoids) or a motion drawn from MonoSLAM's constant-velocity process model.
 struct JitterConfig {
+  enum class Type {
+    Sinusoids,     ///< smooth band-limited hand-shake (sim/jitter.hpp)
+    ProcessModel,  ///< white acceleration impulses per frame (sim/process_motion.hpp)
+  };
+  Type type = Type::Sinusoids;
+  // process_model: the same numbers and meaning as estimator.process_noise (the velocity
+  // impulse of one frame interval dt has sd linear_acc * dt per axis).
+  double linear_acc = 0.0;   ///< sd of the per-frame linear acceleration [m/s^2]; typical 0.05-0.2
+  double angular_acc = 0.0;  ///< sd of the per-frame angular acceleration [rad/s^2]; typical 0.02-0.1
+  // sinusoids:
   double translation_rms = 0.0;  ///< RMS per axis of the translation jitter [m] (YAML: translation_mm)
   double rotation_rms = 0.0;     ///< RMS per axis of the rotation-vector jitter [rad] (YAML: rotation_deg)
   double band_low = 0.5;         ///< lower edge of the frequency band [Hz]

@@ -141,6 +141,26 @@ void readTrajectory(MapReader& r, TrajectoryConfig& t, CrossRefs& refs) {
 }
 
 void readJitter(MapReader& r, JitterConfig& j, std::optional<double> frame_rate) {
+  static const std::vector<std::string> kAllKeys = {"translation_mm", "rotation_deg", "band_hz", "components",
+                                                    "linear_acc", "angular_acc"};
+  using J = JitterConfig::Type;
+  std::string type = "sinusoids";
+  if (r.has("type") && !r.choice<J>("type", j.type, {{"sinusoids", J::Sinusoids}, {"process_model", J::ProcessModel}},
+                                    Need::Optional, &type)) {
+    r.allow(kAllKeys);  // without a type we cannot tell which keys belong
+    r.finish();
+    return;
+  }
+  r.variant(kAllKeys, "jitter type '" + type + "'");
+  if (j.type == J::ProcessModel) {
+    // The same keys, units and meaning as estimator.process_noise, so that the filter can be
+    // given the truth's figures: per frame interval dt the velocity gains an impulse of sd
+    // linear_acc * dt (angular velocity: angular_acc * dt) per axis.
+    r.number("linear_acc", j.linear_acc, atLeast(0));
+    r.number("angular_acc", j.angular_acc, atLeast(0));
+    r.finish();
+    return;
+  }
   r.number("translation_mm", j.translation_rms, atLeast(0), Need::Optional, 1e-3);
   r.number("rotation_deg", j.rotation_rms, atLeast(0), Need::Optional, kDeg);
   const YAML::Node band = r.get("band_hz");
@@ -518,6 +538,11 @@ void checkSensors(Diagnostics& d, const Scenario& s, SensorRefs& refs, const YAM
                     "; ids must be unique (the camera is 0 by default, IMUs 1, 2, ... in list order)");
         break;
       }
+  if (!s.imus.empty() && s.camera.jitter.type == JitterConfig::Type::ProcessModel)
+    d.error(sensors_mark, "sensors",
+            "an IMU needs a camera motion with finite acceleration; camera.jitter type 'process_model' moves at "
+            "constant velocity between frames and changes velocity by an impulse at each frame, so its "
+            "acceleration is a train of impulses that an accelerometer cannot sample (use type 'sinusoids')");
   if (!s.imus.empty() && s.camera.trajectory.type == TrajectoryConfig::Type::Body)
     d.error(sensors_mark, "sensors",
             "an IMU needs a camera trajectory defined at every instant (static, linear, orbit or waypoints); a 'body' "

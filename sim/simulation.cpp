@@ -37,12 +37,19 @@ Simulation::Simulation(const Scenario& scenario, std::uint64_t run)
   } else {
     base_ = makeBaseTrajectory(tc);
   }
-  jitter_ = std::make_unique<HandShake>(scenario_.camera.jitter, jitter_rng_);
+  frame_count_ = scenario_.frameCount();
+  // Either perturbation draws from the "jitter" stream; a hand-shake scene draws exactly what
+  // it drew before the process model existed.
+  if (scenario_.camera.jitter.type == JitterConfig::Type::ProcessModel)
+    process_motion_ = std::make_unique<ProcessModelMotion>(scenario_.camera.jitter, scenario_.camera.frame_rate,
+                                                           frame_count_, jitter_rng_);
+  else
+    jitter_ = std::make_unique<HandShake>(scenario_.camera.jitter, jitter_rng_);
   for (const ImuConfig& imu : scenario_.imus) {
     assert(base_ && "the loader refuses IMUs on a body-mounted camera");
+    assert(!process_motion_ && "the loader refuses IMUs on the process-model motion");
     imus_.emplace_back(imu, scenario_.seed, run_);
   }
-  frame_count_ = scenario_.frameCount();
 }
 
 CameraState Simulation::cameraAt(double t) const {
@@ -54,6 +61,7 @@ CameraState Simulation::cameraAt(double t) const {
     const ObjectState& o = world_->objects()[static_cast<std::size_t>(body_index_)];
     base = cameraOnBody(t, o.p_w, o.yaw, o.v_w, o.yaw_rate, o.a_w, o.yaw_acc, tc.mount_offset, tc.mount_pitch);
   }
+  if (process_motion_) return applyProcessMotion(base, process_motion_->at(t));
   return applyJitter(base, jitter_->at(t));
 }
 

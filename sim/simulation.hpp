@@ -1,6 +1,6 @@
 #pragma once
 // sim::Simulation: the run loop of one scenario run without an estimator: world physics,
-// camera truth (base trajectory composed with hand-shake), scene snapshot and sensor.
+// camera truth (base trajectory composed with hand-shake or process-model motion), scene snapshot and sensor.
 // Each step yields the camera's measurements and, apart from them, the truth.
 
 #include <memory>
@@ -10,6 +10,7 @@
 #include "render/projection_sensor.hpp"
 #include "sim/imu_sensor.hpp"
 #include "sim/jitter.hpp"
+#include "sim/process_motion.hpp"
 #include "sim/scenario.hpp"
 #include "sim/trajectory.hpp"
 #include "sim/world.hpp"
@@ -70,7 +71,8 @@ class Simulation {
   std::uint64_t run_;
   std::unique_ptr<World> world_;
   std::unique_ptr<Trajectory> base_;
-  std::unique_ptr<HandShake> jitter_;
+  std::unique_ptr<HandShake> jitter_;                 // camera.jitter type sinusoids
+  std::unique_ptr<ProcessModelMotion> process_motion_;  // camera.jitter type process_model
   int body_index_ = -1;
   render::ProjectionSensor sensor_;
   std::vector<ImuSensor> imus_;
