@@ -723,3 +723,65 @@ TEST_CASE("estimator.update and estimator.ransac select and set 1-point RANSAC, 
     CHECK_FALSE(lr.ok());
   }
 }
+
+TEST_CASE("camera.jitter type process_model: keys, defaults and errors", "[scenario][unit][process_motion]") {
+  const auto withJitter = [](const std::string& jitter) {
+    std::string t = kMinimal;
+    t.insert(t.find("world:"), "  jitter: " + jitter + "\n");
+    return t;
+  };
+  SECTION("values in SI, the filter's units; sinusoids is the default type") {
+    const auto r = sim::loadScenarioText(withJitter("{type: process_model, linear_acc: 0.1, angular_acc: 0.05}"), "t.yaml");
+    INFO(allErrors(r));
+    REQUIRE(r.ok());
+    const sim::JitterConfig& j = r.scenario->camera.jitter;
+    CHECK(j.type == sim::JitterConfig::Type::ProcessModel);
+    CHECK(j.linear_acc == 0.1);
+    CHECK(j.angular_acc == 0.05);
+    const auto d = sim::loadScenarioText(withJitter("{translation_mm: 1}"), "t.yaml");
+    REQUIRE(d.ok());
+    CHECK(d.scenario->camera.jitter.type == sim::JitterConfig::Type::Sinusoids);
+    const auto e = sim::loadScenarioText(withJitter("{type: sinusoids, translation_mm: 1}"), "t.yaml");
+    REQUIRE(e.ok());
+    CHECK(e.scenario->camera.jitter.translation_rms == Approx(1e-3));
+    CHECK(e.scenario->camera.jitter.linear_acc == 0);
+  }
+  SECTION("a misspelt type") {
+    const std::string text = withJitter("{type: process_modle, linear_acc: 0.1}");
+    const auto d = onlyError(sim::loadScenarioText(text, "t.yaml"));
+    checkAt(d, text, "process_modle");
+    CHECK(d.path == "camera.jitter.type");
+    CHECK(d.message == "expected one of sinusoids, process_model; got 'process_modle'; did you mean 'process_model'?");
+  }
+  SECTION("a key of the other type, both ways") {
+    const std::string text = withJitter("{type: process_model, linear_acc: 0.1, translation_mm: 1}");
+    const auto d = onlyError(sim::loadScenarioText(text, "t.yaml"));
+    checkAt(d, text, "translation_mm");
+    CHECK(d.path == "camera.jitter.translation_mm");
+    CHECK(d.message == "key 'translation_mm' is not used by jitter type 'process_model'");
+    const std::string t2 = withJitter("{translation_mm: 1, angular_acc: 0.1}");
+    const auto d2 = onlyError(sim::loadScenarioText(t2, "t.yaml"));
+    CHECK(d2.path == "camera.jitter.angular_acc");
+    CHECK(d2.message == "key 'angular_acc' is not used by jitter type 'sinusoids'");
+  }
+  SECTION("a negative density") {
+    const std::string text = withJitter("{type: process_model, linear_acc: 0.1, angular_acc: -2}");
+    const auto d = onlyError(sim::loadScenarioText(text, "t.yaml"));
+    checkAt(d, text, "-2");
+    CHECK(d.path == "camera.jitter.angular_acc");
+    CHECK(d.message == "must be >= 0, got -2");
+  }
+  SECTION("with an IMU, refused by name") {
+    const std::string text = withJitter("{type: process_model, linear_acc: 0.1}") + "sensors:\n  - imu: {}\n";
+    const auto d = onlyError(sim::loadScenarioText(text, "t.yaml"));
+    CHECK(d.path == "sensors");
+    CHECK(d.message.find("camera.jitter type 'process_model'") != std::string::npos);
+    CHECK(d.message.find("an accelerometer cannot sample") != std::string::npos);
+  }
+  SECTION("set from the command line over a hand-shake") {
+    const auto r = sim::loadScenarioText(withJitter("{translation_mm: 1}"), "t.yaml",
+                                         {"camera.jitter.type=process_model"});
+    const auto d = onlyError(r);
+    CHECK(d.path == "camera.jitter.translation_mm");
+  }
+}
