@@ -34,6 +34,7 @@ struct ProcessMotionSample {
 /// train of impulses, which no IMU can sample (the scenario loader refuses that pair).
 class ProcessModelMotion {
  public:
+  /// Keeps the state and impulses of every frame (19 doubles, 152 B a frame).
   /// Draws every impulse now, in this order: for k = 1..frames-1, three normal() for V_k
   /// (x, y, z) then three for W_k (6 (frames - 1) draws, also when a sigma is 0).
   /// Preconditions: linear_acc, angular_acc >= 0; frame_rate > 0; frames >= 1.

@@ -14,6 +14,7 @@ constexpr double kBaseMemory = 150e6;          // the process with its libraries
 constexpr double kMemoryPerPoint = 250;        // a point of the world (static or on an object) [B]
 constexpr double kMemoryPerRunFrame = 600;     // a frame's metrics and trajectories kept by run [B]
 constexpr double kMemoryPerPixel = 64;         // image mode: colour, depth, ids, pyramids [B]
+constexpr double kMemoryPerMotionFrame = 152;  // camera.jitter type process_model: 19 doubles a frame [B]
 constexpr double kCameraBytesPerFrame = 800;   // simulate: truth_cam.tum, rates and state lines [B]
 constexpr double kBytesPerMeasurement = 125;   // measurements.csv + measurement_truth.csv lines [B]
 constexpr double kBytesPerImuSample = 640;     // imu.csv + imu_truth.csv lines (627 measured, 17 digits) [B]
@@ -41,6 +42,8 @@ double worldMemory(const Scenario& s, const Sizes& z) {
   double m = kBaseMemory + (z.statics + z.moving) * kMemoryPerPoint;
   if (s.sensor.type == SensorConfig::Type::Image)
     m += kMemoryPerPixel * s.camera.intrinsics.width * static_cast<double>(s.camera.intrinsics.height);
+  // The process-model motion keeps its state at every frame (sim/process_motion.hpp).
+  if (s.camera.jitter.type == JitterConfig::Type::ProcessModel) m += kMemoryPerMotionFrame * z.frames;
   return m;
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "sim/process_motion.hpp"
+#include "sim/run_estimate.hpp"
 #include "sim/scoring/consistency.hpp"
 #include "sim/simulation.hpp"
 #include "sim/scenario_loader.hpp"
@@ -272,4 +273,13 @@ TEST_CASE("room_static_pm: the simulated truth is the same for every run order",
     ++i;
   }
   CHECK(moved);
+}
+
+TEST_CASE("room_static_pm: the run's memory estimate counts the motion's per-frame state", "[process_motion][unit]") {
+  const sim::LoadResult pm = sim::loadScenarioFile(SLAMBOT_SOURCE_DIR "/scenarios/room_static_pm.yaml");
+  REQUIRE(pm.ok());
+  sim::Scenario hand = *pm.scenario;
+  hand.camera.jitter.type = sim::JitterConfig::Type::Sinusoids;
+  const double extra = sim::estimateRun(*pm.scenario, false).memory_bytes - sim::estimateRun(hand, false).memory_bytes;
+  CHECK(extra == Approx(152.0 * pm.scenario->frameCount()));
 }
