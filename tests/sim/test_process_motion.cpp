@@ -5,11 +5,15 @@
 
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <tuple>
 #include <vector>
 
+#include "sim/montecarlo.hpp"
 #include "sim/process_motion.hpp"
 #include "sim/run_estimate.hpp"
 #include "sim/scoring/consistency.hpp"
@@ -21,6 +25,7 @@
 #include "slam/monoslam/constant_velocity.hpp"
 #include "slam/util/rng.hpp"
 #include "tests/slam/matrix_match.hpp"
+#include "tests/support/files.hpp"
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
@@ -282,4 +287,36 @@ TEST_CASE("room_static_pm: the run's memory estimate counts the motion's per-fra
   hand.camera.jitter.type = sim::JitterConfig::Type::Sinusoids;
   const double extra = sim::estimateRun(*pm.scenario, false).memory_bytes - sim::estimateRun(hand, false).memory_bytes;
   CHECK(extra == Approx(152.0 * pm.scenario->frameCount()));
+}
+
+TEST_CASE("room_static_pm: a batch with 1 and with 2 worker threads gives the same bytes", "[process_motion][montecarlo][scenario]") {
+  // 4 runs of 1 s (31 frames), seed 3: the aggregate and each run's truth and estimate.
+  namespace fs = std::filesystem;
+  const sim::LoadResult lr =
+      sim::loadScenarioFile(SLAMBOT_SOURCE_DIR "/scenarios/room_static_pm.yaml", {"duration=1", "seed=3"});
+  REQUIRE(lr.ok());
+  const std::string tag = std::to_string(::getpid());
+  const fs::path a = fs::temp_directory_path() / ("slambot_pm_jobs1_" + tag), b = fs::temp_directory_path() / ("slambot_pm_jobs2_" + tag);
+  fs::remove_all(a);
+  fs::remove_all(b);
+  for (const auto& [dir, jobs] : {std::make_pair(a, 1), std::make_pair(b, 2)}) {
+    sim::BatchOptions o;
+    o.out = dir.string();
+    o.runs = 4;
+    o.jobs = jobs;
+    o.overrides = {"duration=1", "seed=3"};
+    CHECK(sim::runBatch(*lr.scenario, o).ran == 4);
+  }
+  using slambot_test::slurp;
+  CHECK(slurp(a / "anees.csv") == slurp(b / "anees.csv"));
+  CHECK(slurp(a / "mc_summary.json") == slurp(b / "mc_summary.json"));
+  for (int r = 0; r < 4; ++r)
+    for (const char* f : {"truth_cam.tum", "est_cam.tum", "metrics.csv"}) {
+      INFO("run " << r << " " << f);
+      const std::string run = sim::runFolderName(r);
+      CHECK(slurp(a / "runs" / run / f) == slurp(b / "runs" / run / f));
+    }
+  CHECK(slurp(a / "runs/run_0000/truth_cam.tum") != slurp(a / "runs/run_0001/truth_cam.tum"));
+  fs::remove_all(a);
+  fs::remove_all(b);
 }
