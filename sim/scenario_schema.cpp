@@ -821,6 +821,9 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
   r.integer("max_landmarks", o.max_landmarks, 1, Need::Optional, kMaxLandmarks);
   r.integer("min_matched", o.min_matched, 0);
   r.integer("max_new_per_frame", o.max_new_per_frame, 0);
+  r.integer("target_visible", o.target_visible, 0, Need::Optional, kMaxLandmarks);
+  r.integer("forget_after_frames", o.forget_after_frames, 0);
+  r.integer("reinit_after_frames", o.reinit_after_frames, 0);
   if (const YAML::Node g = r.get("grid"); g.IsDefined()) {
     double cr[2];
     if (readNumbers(r.diag(), g, r.at("grid"), cr, 2)) {
@@ -862,6 +865,8 @@ void readEstimator(MapReader& r, EstimatorConfig& e) {
     c->number("min_baseline", co.min_baseline, atLeast(0));
     c->integer("max_frames", co.max_frames, 1, Need::Optional, kMaxSmallCount);
     c->number("max_condition", co.max_condition, above(1));
+    c->boolean("reopen_on_parallax", co.reopen_on_parallax);
+    c->integer("reopen_after_frames", co.reopen_after_frames, 0);
     c->boolean("retest", e.monoslambot.retest_inconsistent);
     c->boolean("correlated", e.monoslambot.correlated_rays);
     c->number("keyframe_baseline", e.monoslambot.keyframe_baseline, above(0));

@@ -103,6 +103,8 @@ const ClassificationRecord& FeatureClassifier::observe(int id, int frame, const 
     if (c.rec.rays >= needed) provider_ ? decideCorrelated(&c, frame) : decide(&c, frame);
   }
   if (c.rec.pending() && frame - c.rec.first_frame >= options_.max_frames) {
+    c.giveup_d_w = r.d_w;
+    c.giveup_t_w = T_wc.t;
     c.rec.given_up = true;
     c.rec.decision_frame = frame;
     if (c.rec.reason.empty()) c.rec.reason = "parallax";
@@ -248,6 +250,28 @@ void FeatureClassifier::restart(int id, const std::string& cause) {
   next_attempt_[id] = it->second.rec.attempt + 1;
   next_cause_[id] = cause;
   current_.erase(it);
+}
+
+bool FeatureClassifier::reopenIfDue(int id, int frame, const SE3& T_wc, const Eigen::Vector2d& uv) {
+  const auto it = current_.find(id);
+  if (it == current_.end() || !it->second.rec.given_up) return false;
+  const Candidate& c = it->second;
+  std::string cause;
+  if (options_.reopen_on_parallax) {
+    // The parallax a decision takes: the kept rays after the first one, each after
+    // min_parallax_deg of turn and min_baseline of travel. The turn of a static point's ray
+    // since the give-up is parallax the new attempt did not have.
+    const int steps = options_.method == ClassifierOptions::Method::Epipolar ? 1 : options_.rays - 1;
+    const Eigen::Vector3d d_w = (T_wc.R * backProject(cam_, uv)).normalized();
+    const double turn_deg = std::acos(std::clamp(d_w.dot(c.giveup_d_w), -1.0, 1.0)) * 180.0 / M_PI;
+    const double travel = (T_wc.t - c.giveup_t_w).norm();
+    if (turn_deg >= steps * options_.min_parallax_deg && travel >= steps * options_.min_baseline) cause = "parallax";
+  }
+  if (cause.empty() && options_.reopen_after_frames > 0 && frame - c.rec.decision_frame >= options_.reopen_after_frames)
+    cause = "wait";
+  if (cause.empty()) return false;
+  restart(id, cause);
+  return true;
 }
 
 MotionClass FeatureClassifier::decision(int id) const {

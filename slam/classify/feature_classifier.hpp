@@ -38,6 +38,17 @@ struct ClassifierOptions {
   /// static point's [m, map units]: a point moving past a camera that barely translates gives
   /// rays that all pass near the camera centre, and meet there. Typical: the sensor's min depth.
   double min_depth = 0.2;
+  /// Re-opening a given-up candidate (docs/classification.md, section 2, "Given up, then
+  /// re-opened"): it is classified again from scratch (cause "parallax") once its viewing
+  /// ray has turned, since the give-up, by the parallax a decision needs, (rays - 1) x
+  /// min_parallax_deg (one min_parallax_deg for the epipolar test), while the camera
+  /// travelled (rays - 1) x min_baseline. A feature given up for lack of parallax (far ahead
+  /// of a camera moving forward) is so tried again when it has come near enough for the
+  /// parallax a decision takes. false: given up for good.
+  bool reopen_on_parallax = true;
+  /// Frames after a give-up after which a candidate is classified again whatever the
+  /// parallax (cause "wait"). 0: never. Typical: max_frames.
+  int reopen_after_frames = 0;
 };
 
 /// One classification of one feature (a re-test starts a new one, attempt + 1).
@@ -88,6 +99,12 @@ class FeatureClassifier {
   /// Classify feature id again from its next observation on (its current record is kept in
   /// the history): for a map feature whose innovations turned inconsistent.
   void restart(int id, const std::string& cause = "inconsistent");
+  /// A given-up candidate observed again at `frame` from T_wc at pixel uv: true, and its
+  /// record closed as by restart(), if ClassifierOptions' re-open rule says it is due; the
+  /// next observe() then starts a new classification. False for any other record.
+  bool reopenIfDue(int id, int frame, const SE3& T_wc, const Eigen::Vector2d& uv);
+  /// True if given-up candidates may be re-opened (ClassifierOptions::reopen_*).
+  bool reopens() const { return options_.reopen_on_parallax || options_.reopen_after_frames > 0; }
   /// The current decision for id (Undecided for an unknown id).
   MotionClass decision(int id) const;
   /// The current record of id, or nullptr.
@@ -115,6 +132,8 @@ class FeatureClassifier {
     std::vector<KeptRay> rays;
     bool ray_due = false;  // the threshold was crossed: keep the next observation
     int due_frame = -1;    // frame of the crossing
+    Eigen::Vector3d giveup_d_w{0, 0, 0};  // given up: the viewing ray (unit) and camera centre then
+    Eigen::Vector3d giveup_t_w{0, 0, 0};
   };
   void decide(Candidate* c, int frame);
   void decideCorrelated(Candidate* c, int frame);

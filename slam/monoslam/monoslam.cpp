@@ -89,6 +89,7 @@ bool MonoSlam::checkHealthy(int frame) {
 void MonoSlam::update(const Frame& frame) {
   report_ = FrameReport{};
   report_.frame = frame.index;
+  frame_index_ = frame.index;
   report_.init = init_counts_;
   ++frames_;
   if (diverged()) return;
@@ -110,6 +111,7 @@ void MonoSlam::update(const Frame& frame) {
     if (!model.predict(cam_, T, state_.segment(f.block), &pr)) continue;
     if (!inImage(cam_, pr.uv, options_.image_margin_px)) continue;
     ++f.predicted;
+    f.last_visible = frame.index;
     ++report_.predicted_visible;
     occupied.push_back(pr.uv);
     const auto it = by_id.find(id);
@@ -181,7 +183,9 @@ void MonoSlam::update(const Frame& frame) {
   if (!checkHealthy(frame.index)) return;
 
   switchLinearFeatures();
+  const std::size_t occupied_by_features = occupied.size();
   if (options_.particle_depth_init) updateCandidates(frame.index, by_id, &occupied);
+  const int visible_candidates = static_cast<int>(occupied.size() - occupied_by_features);
 
   // Delete features that keep failing to match (Davison 2007: fewer than half of the
   // predicted matches after a trial period). Known-target points stay.
@@ -191,7 +195,8 @@ void MonoSlam::update(const Frame& frame) {
         f.matched < options_.min_match_ratio * f.predicted) {
       state_.removeBlock(f.block);
       if (!f.updated) ++init_counts_.lost_in_init;
-      retired_.insert(it->first);
+      retired_[it->first] = frame.index;
+      report_.deleted_ids.push_back(it->first);
       it = features_.erase(it);
       ++report_.deleted;
     } else {
@@ -199,12 +204,22 @@ void MonoSlam::update(const Frame& frame) {
     }
   }
 
-  if (report_.matched < options_.min_matched) {
+  // The target number of visible features: map features predicted in the image that are
+  // still in the map, and the candidates in the image.
+  int short_of_target = 0;
+  if (options_.target_visible > 0) {
+    int visible = visible_candidates;
+    for (const auto& [id, f] : features_) visible += !f.suspended && f.last_visible == frame.index ? 1 : 0;
+    short_of_target = std::max(0, options_.target_visible - visible);
+  }
+  if (report_.matched < options_.min_matched || short_of_target > 0) {
     // Matched measurements also occupy their cells.
     for (std::size_t i = 0; i < z_ids.size(); ++i)
       if (ur.accepted_flags[i]) occupied.push_back(by_id[z_ids[i]]->uv);
-    initialiseFeatures(frame, occupied);
+    initialiseFeatures(frame, occupied, short_of_target);
   }
+  std::sort(report_.deleted_ids.begin(), report_.deleted_ids.end());
+  std::sort(report_.forgotten_ids.begin(), report_.forgotten_ids.end());
   report_.landmarks = static_cast<int>(features_.size());
   report_.candidates = candidates_.size();
   report_.init = init_counts_;
@@ -222,12 +237,13 @@ void MonoSlam::updateCandidates(int frame, const std::map<int, const FeatureMeas
     f.kind = LandmarkKind::Xyz;
     f.first_frame = frame;
     f.first_seen = c.first_frame;
+    f.last_visible = frame;
     features_[c.id] = f;
   }
   init_counts_.converted += static_cast<int>(o.converted.size());
   init_counts_.given_up += static_cast<int>(o.given_up.size());
   init_counts_.lost_in_init += static_cast<int>(o.given_up.size());
-  for (int id : o.given_up) retired_.insert(id);
+  for (int id : o.given_up) retired_[id] = frame, report_.deleted_ids.push_back(id);
   occupied->insert(occupied->end(), o.occupied.begin(), o.occupied.end());
 }
 
@@ -356,7 +372,31 @@ void MonoSlam::switchLinearFeatures() {
   }
 }
 
-void MonoSlam::initialiseFeatures(const Frame& frame, const std::vector<Eigen::Vector2d>& occupied) {
+bool MonoSlam::retired(int id) const {
+  const auto it = retired_.find(id);
+  if (it == retired_.end()) return false;
+  return options_.reinit_after_frames <= 0 || frame_index_ - it->second < options_.reinit_after_frames;
+}
+
+bool MonoSlam::makeRoom(int frame) {
+  if (static_cast<int>(features_.size()) + candidates_.size() < options_.max_landmarks) return true;
+  if (options_.forget_after_frames <= 0) return false;
+  // The feature out of view the longest (the lowest id among equals: deterministic).
+  auto victim = features_.end();
+  for (auto it = features_.begin(); it != features_.end(); ++it) {
+    const MapFeature& f = it->second;
+    if (f.known || f.suspended || frame - f.last_visible < options_.forget_after_frames) continue;
+    if (victim == features_.end() || f.last_visible < victim->second.last_visible) victim = it;
+  }
+  if (victim == features_.end()) return false;
+  state_.removeBlock(victim->second.block);
+  report_.forgotten_ids.push_back(victim->first);
+  ++report_.forgotten;
+  features_.erase(victim);
+  return true;
+}
+
+void MonoSlam::initialiseFeatures(const Frame& frame, const std::vector<Eigen::Vector2d>& occupied, int beyond_grid) {
   const int cols = options_.grid_cols, rows = options_.grid_rows;
   auto cellOf = [&](const Eigen::Vector2d& uv) {
     const int c = std::clamp(static_cast<int>((uv.x() + 0.5) / cam_.width * cols), 0, cols - 1);
@@ -370,9 +410,11 @@ void MonoSlam::initialiseFeatures(const Frame& frame, const std::vector<Eigen::V
   // deterministic choice that spreads features over the image).
   std::vector<const FeatureMeasurement*> pick(taken.size(), nullptr);
   std::vector<double> best(taken.size(), INFINITY);
+  std::vector<const FeatureMeasurement*> eligible;
   for (const FeatureMeasurement& m : frame.features) {
-    if (features_.count(m.id) || retired_.count(m.id) || candidates_.has(m.id)) continue;
+    if (features_.count(m.id) || retired(m.id) || candidates_.has(m.id)) continue;
     if (!inImage(cam_, m.uv, options_.image_margin_px)) continue;
+    eligible.push_back(&m);
     const int cell = cellOf(m.uv);
     if (taken[static_cast<std::size_t>(cell)]) continue;
     const Eigen::Vector2d centre(((cell % cols) + 0.5) * cam_.width / cols - 0.5,
@@ -380,17 +422,44 @@ void MonoSlam::initialiseFeatures(const Frame& frame, const std::vector<Eigen::V
     const double d = (m.uv - centre).squaredNorm();
     if (d < best[static_cast<std::size_t>(cell)]) best[static_cast<std::size_t>(cell)] = d, pick[static_cast<std::size_t>(cell)] = &m;
   }
+  std::vector<const FeatureMeasurement*> order;
+  for (const FeatureMeasurement* m : pick)
+    if (m) order.push_back(m);
+  // Beyond the free cells (the target number of visible features): greedy farthest-point
+  // choice, each new feature the measurement whose distance to the nearest visible feature,
+  // matched measurement or feature already chosen is largest (the first in the frame's order
+  // among equals).
+  const int more = std::min(beyond_grid - static_cast<int>(order.size()), options_.max_new_per_frame - static_cast<int>(order.size()));
+  if (more > 0) {
+    std::vector<Eigen::Vector2d> seeds;
+    for (const Eigen::Vector2d& uv : occupied)
+      if (inImage(cam_, uv)) seeds.push_back(uv);
+    for (const FeatureMeasurement* m : order) seeds.push_back(m->uv);
+    std::vector<double> nearest(eligible.size(), INFINITY);
+    std::vector<bool> chosen(eligible.size(), false);
+    for (std::size_t i = 0; i < eligible.size(); ++i) {
+      if (std::find(order.begin(), order.end(), eligible[i]) != order.end()) chosen[i] = true;
+      for (const Eigen::Vector2d& uv : seeds) nearest[i] = std::min(nearest[i], (eligible[i]->uv - uv).squaredNorm());
+    }
+    for (int k = 0; k < more; ++k) {
+      std::size_t arg = eligible.size();
+      for (std::size_t i = 0; i < eligible.size(); ++i)
+        if (!chosen[i] && (arg == eligible.size() || nearest[i] > nearest[arg])) arg = i;
+      if (arg == eligible.size()) break;
+      chosen[arg] = true;
+      order.push_back(eligible[arg]);
+      for (std::size_t i = 0; i < eligible.size(); ++i)
+        nearest[i] = std::min(nearest[i], (eligible[i]->uv - eligible[arg]->uv).squaredNorm());
+    }
+  }
   const LandmarkKind kind = options_.landmark == LandmarkKind::InverseScaling && options_.anchor_inverse_scaling
                                 ? LandmarkKind::AnchoredInverseScaling
                                 : options_.landmark;
   const LandmarkModel& model = landmarkModel(kind);
   const CameraPoseQ T = cameraPoseQ();
   int added = 0;
-  for (const FeatureMeasurement* m : pick) {
-    if (!m) continue;
-    if (added >= options_.max_new_per_frame ||
-        static_cast<int>(features_.size()) + candidates_.size() >= options_.max_landmarks)
-      break;
+  for (const FeatureMeasurement* m : order) {
+    if (added >= options_.max_new_per_frame || !makeRoom(frame.index)) break;
     ++init_counts_.started;
     ++added;
     if (options_.particle_depth_init) {
@@ -402,6 +471,7 @@ void MonoSlam::initialiseFeatures(const Frame& frame, const std::vector<Eigen::V
     f.kind = kind;
     f.first_frame = frame.index;
     f.first_seen = frame.index;
+    f.last_visible = frame.index;
     f.block = state_.addBlockFrom(kindTag(f.kind), init.x, {{camera_block_, 0, init.J_x_cam}},
                                   init.J_x_noise * init.noise_cov * init.J_x_noise.transpose());
     features_[m->id] = f;

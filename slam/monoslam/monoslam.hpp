@@ -46,6 +46,24 @@ struct MonoSlamOptions {
   int max_new_per_frame = 5;            ///< new features per frame
   int grid_cols = 5;                    ///< free-region grid over the image
   int grid_rows = 4;
+  /// Map maintenance (docs/monoslam.md, "Map maintenance"). Target number of visible
+  /// features: while fewer map features (and particle candidates) are predicted inside the
+  /// image, new ones are initialised as when fewer than min_matched were matched; once the
+  /// grid's free cells are used up, each further one is the measurement farthest from every
+  /// visible feature and measurement already taken (spread over the image). Still at most
+  /// max_new_per_frame a frame. 0: off (min_matched alone). Typical 20.
+  int target_visible = 0;
+  /// A map feature predicted outside the image for this many consecutive frames may be
+  /// forgotten (marginalised out, its id free to start again) when the map is full
+  /// (max_landmarks) and a new feature is to be initialised; the one out of view the longest
+  /// goes first. Without it a camera that leaves its map behind (forward motion) fills
+  /// max_landmarks with features it will not see again and maps nothing new. 0: never.
+  /// Typical 30 (1 s at 30 Hz).
+  int forget_after_frames = 0;
+  /// A feature deleted for failed matches (or a particle candidate given up) may be
+  /// initialised again, as a new feature, this many frames after its deletion: an occluded
+  /// point comes back when the occluder has passed. 0: never (retired for good). Typical 30.
+  int reinit_after_frames = 0;
   double image_margin_px = 5.0;         ///< a prediction counts as visible this far inside the border [px]
   int judge_after = 10;                 ///< predictions before a feature's match ratio is judged
   double min_match_ratio = 0.5;         ///< below it the feature is deleted (Davison 2007)
@@ -116,6 +134,10 @@ struct FrameReport {
   std::vector<int> fused;     ///< ids of the measured features that were fused, ascending
   std::vector<int> rejected;  ///< ids of the measured features that were not fused, ascending
   int added = 0, deleted = 0, switched = 0;
+  int forgotten = 0;          ///< features forgotten to make room (MonoSlamOptions::forget_after_frames)
+  /// Ids deleted for failed matches (or candidates given up) and ids forgotten in this frame,
+  /// ascending: MonoSLAMBOT classifies them again when they come back.
+  std::vector<int> deleted_ids, forgotten_ids;
   double nis = 0.0;           ///< joint NIS of the fused batch
   int nis_dof = 0;
   int landmarks = 0;          ///< features in the map after the frame
@@ -157,8 +179,9 @@ class MonoSlam {
   bool removeFeature(int id);
   /// True if feature id is in the map.
   bool hasFeature(int id) const { return features_.count(id) > 0; }
-  /// True if feature id was deleted for failed matches (it is never initialised again).
-  bool retired(int id) const { return retired_.count(id) > 0; }
+  /// True if feature id was deleted for failed matches and may not be initialised again
+  /// (never, or not before reinit_after_frames have passed since its deletion).
+  bool retired(int id) const;
   /// Suspend map feature id: it stays in the state (estimate and correlations, which later
   /// updates keep refining) but its measurements are ignored, it is not judged for failed
   /// matches, occupies no grid cell and is not watched, until resume(id) or removeFeature(id).
@@ -223,6 +246,7 @@ class MonoSlam {
     int matched = 0;
     int first_frame = 0;
     int first_seen = 0;     // frame whose pixel started it (a candidate's ray, or its undelayed initialisation)
+    int last_visible = 0;   // last frame it was predicted inside the image (or its first frame)
     bool updated = false;   // has had an accepted EKF update
     bool suspended = false;
     std::vector<Eigen::Vector2d> recent_z;  // consistency watch: last whitened innovations, oldest first
@@ -237,7 +261,12 @@ class MonoSlam {
   UpdateReport updateOnePointRansac(const std::vector<Measurement>& z, const std::vector<int>& ids,
                                     const std::vector<const FeatureMeasurement*>& meas, const UpdateOptions& uo);
   void switchLinearFeatures();
-  void initialiseFeatures(const Frame& frame, const std::vector<Eigen::Vector2d>& occupied);
+  /// New features from the frame's unmapped measurements: one per free grid cell, then (up
+  /// to `beyond_grid` more) the measurements farthest from everything in `occupied`.
+  void initialiseFeatures(const Frame& frame, const std::vector<Eigen::Vector2d>& occupied, int beyond_grid);
+  /// Make room for one new feature when the map is full: forget the feature out of view the
+  /// longest, if for at least forget_after_frames. False if there is no room.
+  bool makeRoom(int frame);
   /// Delayed initialisation's frame (after the map update): reweight, convert, give up; the
   /// remaining candidates' pixels are added to `occupied`.
   void updateCandidates(int frame, const std::map<int, const FeatureMeasurement*>& by_id,
@@ -250,7 +279,7 @@ class MonoSlam {
   BlockId camera_block_ = -1;
   double t_ = 0.0;
   std::map<int, MapFeature> features_;  // by feature id: ordered, so every pass is deterministic
-  std::set<int> retired_;               // ids deleted once: not initialised again
+  std::map<int, int> retired_;          // ids deleted for failed matches -> frame of the deletion
   std::map<int, BlockId> clones_;       // pose clones by handle
   int next_clone_ = 0;
   FrameReport report_;
@@ -258,6 +287,7 @@ class MonoSlam {
   Rng ransac_rng_;  // 1-point RANSAC's hypotheses (MonoSlamOptions::ransac_seed)
   std::string divergence_;
   int frames_ = 0;
+  int frame_index_ = 0;  // index of the frame being updated (the clock of reinit_after_frames)
   ParticleCandidates candidates_;
   FeatureInitCounts init_counts_;
 };

@@ -36,6 +36,7 @@ void MonoSlamBot::process(const Frame& frame, const SE3* known_T_wc) {
   slam_in_.features.clear();
   moving_in_.features.clear();
   candidates_.clear();
+  given_up_.clear();
 
   // Oracle: a map feature whose object moves now leaves the map for a tracker.
   if (oracle_) {
@@ -66,6 +67,7 @@ void MonoSlamBot::process(const Frame& frame, const SE3* known_T_wc) {
           // given-up re-test may return to the map.
           if (!classifier_.record(m.id) || classifier_.record(m.id)->pending()) candidates_.push_back(&m);
           else if (restored_.count(m.id)) slam_in_.features.push_back(m);
+          else given_up_.push_back(&m);
           break;
       }
     }
@@ -78,6 +80,19 @@ void MonoSlamBot::process(const Frame& frame, const SE3* known_T_wc) {
   if (known_T_wc) {
     c.T_wc = *known_T_wc;
     c.P_pose.setZero();
+  }
+  // Map maintenance: features the map lost are classified again when they come back (the
+  // object may have started to move): deleted for failed matches, when the map may start
+  // them again, and forgotten out of view. Given-up candidates re-open once parallax has come.
+  if (!oracle_) {
+    if (options_.slam.reinit_after_frames > 0)
+      for (int id : slam_.report().deleted_ids) classifier_.restart(id, "lost");
+    for (int id : slam_.report().forgotten_ids) classifier_.restart(id, "reentered");
+    for (const FeatureMeasurement* m : given_up_)
+      if (classifier_.reopenIfDue(m->id, frame.index, c.T_wc, m->uv)) {
+        candidates_.push_back(m);
+        ++report_.reopened;
+      }
   }
 
   // Keyframes for correlated rays: a pose clone each keyframe_baseline of camera travel
@@ -186,7 +201,8 @@ bool MonoSlamBot::discarded(int id) const {
   if (slam_.hasFeature(id) || bank_.tracker(id)) return false;
   if (slam_.retired(id) || bank_.retired(id)) return true;
   const ClassificationRecord* rec = classifier_.record(id);
-  return rec && !rec->pending() && rec->decision == MotionClass::Undecided && !restored_.count(id);
+  return rec && !rec->pending() && rec->decision == MotionClass::Undecided && !restored_.count(id) &&
+         !classifier_.reopens();
 }
 
 }  // namespace slam

@@ -67,7 +67,8 @@ struct MonoSlamBotReport {
   int candidates = 0;          ///< features still being classified after the frame
   int decided_static = 0;      ///< classifications that ended static in this frame
   int decided_moving = 0;      ///< ... moving
-  int given_up = 0;            ///< ... undecided for good
+  int given_up = 0;            ///< ... undecided (given up; re-opened later if ClassifierOptions says so)
+  int reopened = 0;            ///< given-up candidates classified again in this frame (ClassifierOptions::reopen_*)
   int retested = 0;            ///< map features suspended (or taken out of the map) for a new classification
   int to_trackers = 0;         ///< map features handed to a tracker (oracle: truth says moving now)
   bool keyframe = false;       ///< a keyframe (pose clone) was taken in this frame
@@ -101,8 +102,9 @@ class MonoSlamBot {
   /// Propagate the map filter to time t (no measurement).
   void advance(double t) { slam_.predict(t); }
   /// True if measurements of feature id are of no further use: deleted from the map for
-  /// failed matches, its tracker deleted, or its classification given up undecided. An image
-  /// front end may stop tracking it.
+  /// failed matches (and not to be started again), its tracker deleted, or its classification
+  /// given up undecided with no re-opening (ClassifierOptions::reopen_*). An image front end
+  /// may stop tracking it.
   bool discarded(int id) const;
 
   /// One frame: predict the map filter to frame.t, route every measurement (map, tracker or
@@ -140,6 +142,7 @@ class MonoSlamBot {
   std::vector<int> keyframes_;  // pose-clone handles, oldest first
   Vec3 last_keyframe_position_ = Vec3::Zero();
   std::vector<const FeatureMeasurement*> candidates_;
+  std::vector<const FeatureMeasurement*> given_up_;  // measurements of given-up candidates (re-open rule)
   std::map<int, int> suspended_since_;  // suspended map features: frame of the suspension
   std::set<int> restored_;  // re-tests given up undecided, allowed back into the map (no suspension)
 };
