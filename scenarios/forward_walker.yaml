@@ -64,6 +64,15 @@ estimator:
   # As room_walkers: the hand-shake dominates the true acceleration.
   process_noise: {linear_acc: 0.7, angular_acc: 2.4}
   max_new_per_frame: 1
+  # Map maintenance (docs/monoslam.md, "Map maintenance"): keep 20 map features in view (the
+  # grid's 20 cells, then the farthest measurements), forget features out of view for 1 s
+  # when the map is full (those behind the camera never come back), and let a feature deleted
+  # for failed matches (hidden by the walker) start again after 1 s. Without them the
+  # map filled with the features left behind and fused fewer than 12 from about the 6th
+  # second on (docs/results.md).
+  target_visible: 20
+  forget_after_frames: 30
+  reinit_after_frames: 30
   initial: {sigma_velocity: 0.01, sigma_angular_velocity_deg: 0.5}
   trackers:
     modes:
