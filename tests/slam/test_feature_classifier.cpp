@@ -199,3 +199,90 @@ TEST_CASE("classifier records: decisions are kept, re-tests start a new attempt"
   CHECK(all[1].attempt == 1);
   CHECK(all[1].pending());
 }
+
+TEST_CASE("re-open rule: a point given up far ahead of a forward-moving camera is tried again once its ray has turned by the parallax a decision needs",
+          "[classify][unit]") {
+  // The camera moves forward (along its optical axis, world +z) at 1 m/s, 30 Hz; a static
+  // point 1.5 m off the axis starts 25 m ahead. Its ray turns by about 1.5 / z^2 rad per metre:
+  // 0.5 deg in the first 90 frames, so the first attempt is given up. Noise-free pixels, so
+  // the turn since the give-up is the true one, computed here from the geometry.
+  const Pinhole cam = camera();
+  const Vec3 p(1.5, 0.0, 27.0);
+  auto pose = [](int f) {
+    SE3 T;
+    T.t = Vec3(0, 0, 2.0 + f / 30.0);
+    return T;
+  };
+  auto pixel = [&](int f) { return Eigen::Vector2d(project(cam, p - pose(f).t)); };
+  auto ray = [&](int f) { return Vec3((p - pose(f).t).normalized()); };
+
+  SECTION("parallax rule: re-opened at the first frame whose turn reaches (rays - 1) x min_parallax_deg") {
+    ClassifierOptions o;  // rays 3, min_parallax_deg 2, reopen_on_parallax true
+    o.min_baseline = 0.3;
+    FeatureClassifier c(cam, o);
+    REQUIRE(c.reopens());
+    int f = 0, gave_up = -1;
+    for (; f < 200 && gave_up < 0; ++f)
+      if (c.observe(3, f, pose(f), Mat6::Zero(), pixel(f), 1.0).given_up) gave_up = f;
+    REQUIRE(gave_up == o.max_frames);
+    CHECK(c.record(3)->reason == "parallax");
+    const Vec3 d0 = ray(gave_up);
+    int reopened = -1, expected = -1;
+    for (; f < 600 && reopened < 0; ++f) {
+      const double turn_deg = std::acos(std::min(1.0, d0.dot(ray(f)))) * 180.0 / M_PI;
+      if (expected < 0 && turn_deg >= 2 * o.min_parallax_deg) expected = f;
+      if (c.reopenIfDue(3, f, pose(f), pixel(f))) reopened = f;
+    }
+    REQUIRE(expected > 0);
+    CHECK(reopened == expected);
+    CHECK(c.record(3) == nullptr);  // closed, as by restart()
+    // Classified again from the next observation on; with the parallax of the nearer point
+    // the second or a later attempt decides it static before it leaves the view.
+    MotionClass decision = MotionClass::Undecided;
+    int attempts = 1;
+    for (; f < 900 && pose(f).t.z() < p.z() - 2.5; ++f) {  // in the image down to 2.34 m
+      if (c.reopenIfDue(3, f, pose(f), pixel(f))) ++attempts;
+      const ClassificationRecord& r = c.observe(3, f, pose(f), Mat6::Zero(), pixel(f), 1.0);
+      if (r.decision != MotionClass::Undecided) {
+        decision = r.decision;
+        CHECK(r.attempt == attempts);
+        CHECK(r.cause == "parallax");
+        break;
+      }
+    }
+    CHECK(decision == MotionClass::Static);
+    const auto all = c.records();
+    REQUIRE(all.size() == static_cast<std::size_t>(attempts + 1));
+    CHECK(all.front().given_up);
+  }
+
+  SECTION("wait rule alone: re-opened reopen_after_frames after the give-up; both off: never") {
+    ClassifierOptions o;
+    o.reopen_on_parallax = false;
+    o.reopen_after_frames = 30;
+    FeatureClassifier c(cam, o);
+    ClassifierOptions off = o;
+    off.reopen_after_frames = 0;
+    FeatureClassifier never(cam, off);
+    CHECK_FALSE(never.reopens());
+    int f = 0;
+    for (; f <= o.max_frames; ++f) {
+      c.observe(3, f, pose(f), Mat6::Zero(), pixel(f), 1.0);
+      never.observe(3, f, pose(f), Mat6::Zero(), pixel(f), 1.0);
+    }
+    REQUIRE(c.record(3)->given_up);
+    const int gave_up = c.record(3)->decision_frame;
+    int reopened = -1;
+    for (; f < 400 && reopened < 0; ++f) {
+      CHECK_FALSE(never.reopenIfDue(3, f, pose(f), pixel(f)));
+      if (c.reopenIfDue(3, f, pose(f), pixel(f))) reopened = f;
+    }
+    CHECK(reopened == gave_up + 30);
+    c.observe(3, reopened + 1, pose(reopened + 1), Mat6::Zero(), pixel(reopened + 1), 1.0);
+    REQUIRE(c.record(3));
+    CHECK(c.record(3)->attempt == 1);
+    CHECK(c.record(3)->cause == "wait");
+    // A pending or decided record is never re-opened.
+    CHECK_FALSE(c.reopenIfDue(3, reopened + 200, pose(reopened + 1), pixel(reopened + 1)));
+  }
+}

@@ -399,7 +399,9 @@ TEST_CASE("MonoSlamBot::discarded: deleted map features, deleted trackers, given
   // A static point that appears only from frame 115 on: a pending candidate at the end (a
   // decision takes three rays 2 deg apart, about 25 frames here).
   s.points.push_back({800, Vec3(1.5, 4.6, 1.4)});
-  MonoSlamBot bot = makeBot(s, botOptions());
+  MonoSlamBotOptions o = botOptions();
+  o.classifier.reopen_on_parallax = false;  // given up for good (the re-opening case is below)
+  MonoSlamBot bot = makeBot(s, o);
   Rng rng(6, 0, "monoslambot noise");
   int hidden_map = -1, hidden_from = -1;
   const int hidden_mover = kMoverBase + 1;
@@ -451,6 +453,41 @@ TEST_CASE("MonoSlamBot::discarded: deleted map features, deleted trackers, given
   CHECK_FALSE(bot.discarded(800));
   CHECK_FALSE(bot.discarded(kKnownBase));
   CHECK_FALSE(bot.discarded(4242));
+}
+
+TEST_CASE("MonoSlamBot: a given-up candidate waits for parallax, not discarded, and is re-opened by it", "[monoslambot][unit]") {
+  // The far point (300 m) is given up after max_frames; with the re-open rule on (the
+  // default) its track is kept (not discarded) for a later attempt. Its ray turns 0.08 deg/s,
+  // too little for the rule in 130 frames; a point that comes near is re-opened: id 801 at
+  // 40 m, whose ray turns 4 deg (two rays' worth) within a few seconds once the camera speeds
+  // up to 3 m/s past it (the scene's camera moves at 0.4 m/s, so here the point moves
+  // instead: -3 m/s along x from 4.5 s on, which the test cannot tell from parallax).
+  Scene s = makeScene(6);
+  s.points.push_back({801, Vec3(6.0, 40.0, 1.5), Vec3(-3.0, 0.0, 0.0), 4.5});
+  MonoSlamBot bot = makeBot(s, botOptions());
+  Rng rng(6, 0, "monoslambot noise");
+  int reopened = 0, gave_up_far = -1;
+  for (int k = 0; k < 260; ++k) {
+    bot.process(s.measure(k, rng));
+    REQUIRE_FALSE(bot.diverged());
+    reopened += bot.report().reopened;
+    const ClassificationRecord* far = bot.classifier().record(kFarId);
+    if (far && far->given_up && gave_up_far < 0) gave_up_far = k;
+  }
+  REQUIRE(gave_up_far > 0);
+  const ClassificationRecord* far = bot.classifier().record(kFarId);
+  REQUIRE(far);
+  CHECK(far->attempt == 0);  // never enough new parallax
+  CHECK_FALSE(bot.discarded(kFarId));
+  // 801 was given up (first attempt) and classified again with cause "parallax".
+  int attempts_801 = 0;
+  bool reopened_801 = false;
+  for (const ClassificationRecord& r : bot.classifier().records())
+    if (r.id == 801) ++attempts_801, reopened_801 = reopened_801 || r.cause == "parallax";
+  INFO("records of 801: " << attempts_801 << ", re-opened in all " << reopened);
+  CHECK(attempts_801 >= 2);
+  CHECK(reopened_801);
+  CHECK(reopened >= 1);
 }
 
 TEST_CASE("egoMotionFromEstimates: the relative motion of two poses and the rates' covariance over dt", "[monoslambot][unit]") {
