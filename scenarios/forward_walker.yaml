@@ -82,9 +82,12 @@ estimator:
   # keeps 16 keyframes over 0.8 m of travel, less than the 1-2 m over which a wall point 5-8 m
   # ahead turns its ray by the 2 deg a kept ray needs, so its rays were dropped with their
   # keyframes before a decision.
+  # reopen_on_parallax: a candidate given up while far ahead is classified again once its ray
+  # has turned by the 4 deg two more rays need (docs/classification.md, section 2).
   classifier:
     alpha: 0.001
     min_baseline: 0.3
     keyframe_baseline: 0.2
+    reopen_on_parallax: true
     consistency_window: 8
     consistency_probability: 0.99

@@ -44,8 +44,10 @@ struct ClassifierOptions {
   /// min_parallax_deg (one min_parallax_deg for the epipolar test), while the camera
   /// travelled (rays - 1) x min_baseline. A feature given up for lack of parallax (far ahead
   /// of a camera moving forward) is so tried again when it has come near enough for the
-  /// parallax a decision takes. false: given up for good.
-  bool reopen_on_parallax = true;
+  /// parallax a decision takes. false: given up for good (the default: in room_walkers it
+  /// made no difference to the camera's consistency, docs/results.md). Typical true for a
+  /// camera that moves forward.
+  bool reopen_on_parallax = false;
   /// Frames after a give-up after which a candidate is classified again whatever the
   /// parallax (cause "wait"). 0: never. Typical: max_frames.
   int reopen_after_frames = 0;
@@ -56,7 +58,9 @@ struct ClassificationRecord {
   int id = -1;
   int attempt = 0;              ///< 0 at first sight, then one more per re-test
   /// Why this attempt: empty for the first, else the cause given to restart() ("inconsistent":
-  /// the map's consistency watch; "stale": a static decision that waited too long for the map).
+  /// the map's consistency watch; "stale": a static decision that waited too long for the map;
+  /// "parallax", "wait": a given-up candidate re-opened; "lost", "reentered": a feature the map
+  /// deleted or forgot, seen again).
   std::string cause;
   int first_frame = -1;         ///< frame of the first ray
   int last_frame = -1;          ///< frame of the last observation

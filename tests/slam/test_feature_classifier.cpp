@@ -217,7 +217,8 @@ TEST_CASE("re-open rule: a point given up far ahead of a forward-moving camera i
   auto ray = [&](int f) { return Vec3((p - pose(f).t).normalized()); };
 
   SECTION("parallax rule: re-opened at the first frame whose turn reaches (rays - 1) x min_parallax_deg") {
-    ClassifierOptions o;  // rays 3, min_parallax_deg 2, reopen_on_parallax true
+    ClassifierOptions o;  // rays 3, min_parallax_deg 2
+    o.reopen_on_parallax = true;
     o.min_baseline = 0.3;
     FeatureClassifier c(cam, o);
     REQUIRE(c.reopens());

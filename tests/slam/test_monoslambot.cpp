@@ -399,9 +399,7 @@ TEST_CASE("MonoSlamBot::discarded: deleted map features, deleted trackers, given
   // A static point that appears only from frame 115 on: a pending candidate at the end (a
   // decision takes three rays 2 deg apart, about 25 frames here).
   s.points.push_back({800, Vec3(1.5, 4.6, 1.4)});
-  MonoSlamBotOptions o = botOptions();
-  o.classifier.reopen_on_parallax = false;  // given up for good (the re-opening case is below)
-  MonoSlamBot bot = makeBot(s, o);
+  MonoSlamBot bot = makeBot(s, botOptions());  // given up for good (reopen_on_parallax off; re-opening is below)
   Rng rng(6, 0, "monoslambot noise");
   int hidden_map = -1, hidden_from = -1;
   const int hidden_mover = kMoverBase + 1;
@@ -456,15 +454,17 @@ TEST_CASE("MonoSlamBot::discarded: deleted map features, deleted trackers, given
 }
 
 TEST_CASE("MonoSlamBot: a given-up candidate waits for parallax, not discarded, and is re-opened by it", "[monoslambot][unit]") {
-  // The far point (300 m) is given up after max_frames; with the re-open rule on (the
-  // default) its track is kept (not discarded) for a later attempt. Its ray turns 0.08 deg/s,
+  // The far point (300 m) is given up after max_frames; with the re-open rule on its track
+  // is kept (not discarded) for a later attempt. Its ray turns 0.08 deg/s,
   // too little for the rule in 130 frames; a point that comes near is re-opened: id 801 at
   // 40 m, whose ray turns 4 deg (two rays' worth) within a few seconds once the camera speeds
   // up to 3 m/s past it (the scene's camera moves at 0.4 m/s, so here the point moves
   // instead: -3 m/s along x from 4.5 s on, which the test cannot tell from parallax).
   Scene s = makeScene(6);
   s.points.push_back({801, Vec3(6.0, 40.0, 1.5), Vec3(-3.0, 0.0, 0.0), 4.5});
-  MonoSlamBot bot = makeBot(s, botOptions());
+  MonoSlamBotOptions o = botOptions();
+  o.classifier.reopen_on_parallax = true;
+  MonoSlamBot bot = makeBot(s, o);
   Rng rng(6, 0, "monoslambot noise");
   int reopened = 0, gave_up_far = -1;
   for (int k = 0; k < 260; ++k) {
