@@ -80,3 +80,26 @@ TEST_CASE("forward_walker: >= 12 fused features in >= 95% of frames over 20 runs
     CHECK(b.worst_run >= 0.95);
   }
 }
+
+TEST_CASE("map-maintenance keys: bad values are errors that name the key and what it expects", "[monoslambot][unit]") {
+  const struct {
+    const char* override_;
+    const char* path;
+    const char* expected;
+  } cases[] = {
+      {"estimator.target_visible=-1", "estimator.target_visible", "must be in [0, 2000]"},
+      {"estimator.forget_after_frames=x", "estimator.forget_after_frames", "expected an integer"},
+      {"estimator.reinit_after_frames=1.5", "estimator.reinit_after_frames", "expected an integer"},
+      {"estimator.classifier.reopen_on_parallax=3", "estimator.classifier.reopen_on_parallax", "expected true or false"},
+      {"estimator.classifier.reopen_after_frames=-2", "estimator.classifier.reopen_after_frames", "must be >= 0"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.override_);
+    const sim::LoadResult lr =
+        sim::loadScenarioFile(std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/forward_walker.yaml", {c.override_});
+    REQUIRE(lr.errors.size() == 1);
+    CHECK(lr.errors[0].path == c.path);
+    CHECK(lr.errors[0].message.find(c.expected) != std::string::npos);
+    CHECK_FALSE(lr.scenario.has_value());
+  }
+}
