@@ -98,10 +98,6 @@ struct Row {
   double size;  // local maps, or features of the full EKF
   double features, frame_us;
 };
-std::vector<Row>& rows() {
-  static std::vector<Row> r;
-  return r;
-}
 
 // Local maps: run until `maps` local maps have been closed, then time frames.
 void BM_LocalMapsFrame(benchmark::State& state) {
