@@ -124,7 +124,7 @@ void PlanarSlamEstimator::propagateTo(double t) {
   if (window_) {
     if (const auto* ekf = std::get_if<PlanarEkfSlam>(&filter_->f)) window_->addPropagation(ekf->lastPropagationJacobian());
     if (const auto* rc = std::get_if<RobocentricEkfSlam>(&filter_->f))
-      window_->addPropagation(rc->lastWorldTransition(), rc->lastLandmarkTransitions());
+      window_->addPropagation(rc->lastWorldTransition(), rc->lastLandmarkTransition());
   }
   if (!filter_->visit([](const auto& f) { return f.pose().allFinite(); })) divergence_ = "non-finite pose after a propagation";
 }
@@ -176,22 +176,14 @@ bool PlanarSlamEstimator::process(const SensorEvent& event) {
     report_.nis = u.nis_dof > 0 ? u.nis : 0.0;
     report_.nis_dof = u.nis_dof;
     if (!u.ok) divergence_ = "innovation covariance not positive definite";
-    if ((!window_ || window_restart_) && options_.observability_from >= 0.0 && scan->t >= options_.observability_from) {
-      window_ = std::make_unique<PlanarObservabilityWindow>(ekf->landmarkIds());
-      window_restart_ = false;
-    }
-    if (window_) window_->addMeasurements(ekf->lastMeasurementJacobians());
+    recordObservability(scan->t, ekf->landmarkIds(), ekf->lastMeasurementJacobians());
   } else if (auto* rc = std::get_if<RobocentricEkfSlam>(&filter_->f)) {
     const UpdateReport u = rc->observe(z, nullptr);
     report_.matched = u.accepted;
     report_.nis = u.nis_dof > 0 ? u.nis : 0.0;
     report_.nis_dof = u.nis_dof;
     if (!u.ok) divergence_ = "innovation covariance not positive definite";
-    if ((!window_ || window_restart_) && options_.observability_from >= 0.0 && scan->t >= options_.observability_from) {
-      window_ = std::make_unique<PlanarObservabilityWindow>(rc->landmarkIds());
-      window_restart_ = false;
-    }
-    if (window_) window_->addMeasurements(rc->lastMeasurementJacobians());
+    recordObservability(scan->t, rc->landmarkIds(), rc->lastMeasurementJacobians());
   } else {
     const FastSlamUpdateReport u = std::get<FastSlam>(filter_->f).observe(z, nullptr);
     report_.matched = u.updated;
@@ -259,6 +251,15 @@ EstimatorHealth PlanarSlamEstimator::health() const {
 }
 
 void PlanarSlamEstimator::restartObservability() { window_restart_ = true; }
+
+void PlanarSlamEstimator::recordObservability(double t, const std::vector<int>& landmark_ids,
+                                              const std::vector<PlanarMeasurementJacobian>& H) {
+  if ((!window_ || window_restart_) && options_.observability_from >= 0.0 && t >= options_.observability_from) {
+    window_ = std::make_unique<PlanarObservabilityWindow>(landmark_ids);
+    window_restart_ = false;
+  }
+  if (window_) window_->addMeasurements(H);
+}
 
 void PlanarSlamEstimator::associateScan(const RangeBearingScan& scan, std::vector<RangeBearingObservation>* z) {
   // Only the measured range and bearing go into the association; the true ids are read

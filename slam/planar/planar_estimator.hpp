@@ -113,6 +113,9 @@ class PlanarSlamEstimator : public Estimator {
  private:
   struct Filter;  // the filter behind, one of the three
   void propagateTo(double t);
+  /// A scan's update Jacobians into the observability window, which (re)starts at this scan
+  /// over the landmarks in the state when it is due.
+  void recordObservability(double t, const std::vector<int>& landmark_ids, const std::vector<PlanarMeasurementJacobian>& H);
   PlanarTruth truthAt(double t, bool* ok) const;
   /// Unknown association: pair the scan's returns with the map's landmarks (or new ones) by
   /// options_.association, count the outcome against the true ids.

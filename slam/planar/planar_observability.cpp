@@ -5,8 +5,7 @@
 
 namespace slam {
 
-PlanarObservabilityWindow::PlanarObservabilityWindow(const std::vector<int>& landmark_ids)
-    : ids_(landmark_ids), Phi_landmark_prod_(landmark_ids.size(), Mat2::Identity()) {}
+PlanarObservabilityWindow::PlanarObservabilityWindow(const std::vector<int>& landmark_ids) : ids_(landmark_ids) {}
 
 void PlanarObservabilityWindow::addMeasurements(const std::vector<PlanarMeasurementJacobian>& H) {
   const int n = 3 + 2 * static_cast<int>(ids_.size());
@@ -18,21 +17,16 @@ void PlanarObservabilityWindow::addMeasurements(const std::vector<PlanarMeasurem
     // robocentric ones carry theirs.
     Eigen::MatrixXd row = Eigen::MatrixXd::Zero(2, n);
     row.leftCols<3>() = m.H_R * Phi_prod_;
-    row.middleCols<2>(col) = m.H_L * Phi_landmark_prod_[static_cast<std::size_t>(it - ids_.begin())];
+    row.middleCols<2>(col) = m.H_L * Phi_landmark_prod_;
     blocks_.push_back(std::move(row));
   }
 }
 
 void PlanarObservabilityWindow::addPropagation(const Mat3& Phi_R) { Phi_prod_ = Phi_R * Phi_prod_; }
 
-void PlanarObservabilityWindow::addPropagation(const Mat3& Phi_W, const std::vector<std::pair<int, Mat2>>& Phi_landmarks) {
+void PlanarObservabilityWindow::addPropagation(const Mat3& Phi_W, const Mat2& Phi_L) {
   Phi_prod_ = Phi_W * Phi_prod_;
-  for (const auto& [id, Phi] : Phi_landmarks) {
-    const auto it = std::find(ids_.begin(), ids_.end(), id);
-    if (it == ids_.end()) continue;
-    Mat2& prod = Phi_landmark_prod_[static_cast<std::size_t>(it - ids_.begin())];
-    prod = Phi * prod;
-  }
+  Phi_landmark_prod_ = Phi_L * Phi_landmark_prod_;
 }
 
 PlanarObservabilityReport PlanarObservabilityWindow::report(double relative_tolerance) const {

@@ -7,7 +7,6 @@
 // Roumeliotis (IJRR 2010, section 4) show that the standard EKF's linearisation has only 2.
 
 #include <Eigen/Core>
-#include <utility>
 #include <vector>
 
 #include "slam/planar/planar_ekf_slam.hpp"
@@ -34,10 +33,9 @@ class PlanarObservabilityWindow {
   void addMeasurements(const std::vector<PlanarMeasurementJacobian>& H);
   /// The robot block of Phi from the current step to the next (landmarks: identity).
   void addPropagation(const Mat3& Phi_R);
-  /// The robocentric filter's transition: Phi_W of x_W^R and the 2 x 2 blocks of the landmarks
-  /// (by id; landmarks of the window missing here keep their block, a landmark not of the window
-  /// is ignored).
-  void addPropagation(const Mat3& Phi_W, const std::vector<std::pair<int, Mat2>>& Phi_landmarks);
+  /// The robocentric filter's transition: Phi_W of x_W^R and Phi_L, the 2 x 2 block every
+  /// landmark shares.
+  void addPropagation(const Mat3& Phi_W, const Mat2& Phi_L);
   /// Singular values and null-space dimension. Relative tolerance: the default 1e-9 sits
   /// between rounding (the exact null directions of FEJ, OC and the ideal EKF measure
   /// <= 1.1e-16 relative over a loop of Huang's circles) and the direction the standard EKF
@@ -48,7 +46,7 @@ class PlanarObservabilityWindow {
   std::vector<int> ids_;
   std::vector<Eigen::MatrixXd> blocks_;  // stacked rows, each 2 x columns
   Mat3 Phi_prod_ = Mat3::Identity();     // Phi_{k-1} ... Phi_k0 (robot block)
-  std::vector<Mat2> Phi_landmark_prod_;  // the same per landmark (identity unless robocentric)
+  Mat2 Phi_landmark_prod_ = Mat2::Identity();  // the landmarks' block (identity unless robocentric)
 };
 
 }  // namespace slam

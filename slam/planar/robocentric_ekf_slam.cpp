@@ -58,7 +58,8 @@ void RobocentricEkfSlam::propagate(const Vec3& d, const Mat3& Q_d, const PlanarT
     Eigen::MatrixXd F;
   };
   std::vector<ElementJacobian> blocks;
-  last_F_L_.clear();
+  // Every landmark's block: ((-) d) (+) p = R(-d_theta) (p - d_p), whatever p is.
+  last_F_L_ = Eigen::Rotation2Dd(-d(2)).toRotationMatrix();
   Eigen::MatrixXd G(n, 3);
   Mat3 J_inv_d;
   const Vec3 d_inv = invertPose(d, &J_inv_d);
@@ -76,7 +77,6 @@ void RobocentricEkfSlam::propagate(const Vec3& d, const Mat3& Q_d, const PlanarT
     Mat2 J_p;
     const Vec2 p_new = pointToNextFrame(d, state_.segment(b.id), &J_d, &J_p);
     blocks.push_back({b.offset, 2, J_p});
-    last_F_L_.emplace_back(id, J_p);
     G.middleRows<2>(b.offset) = J_d;
     state_.segment(b.id) = p_new;
   }

@@ -8,7 +8,6 @@
 // association; Jacobians at the current estimates.
 
 #include <unordered_map>
-#include <utility>
 #include <vector>
 
 #include "slam/ekf/ekf_state.hpp"
@@ -41,10 +40,10 @@ class RobocentricEkfSlam {
   const EkfState& state() const { return state_; }
 
   /// The Jacobians of the last propagation, for the observability analysis
-  /// (planar_observability.hpp): the transition of x_W^R (3 x 3, at its estimate) and of each
-  /// landmark (2 x 2, by id; the rotation by -d_theta, independent of the estimate).
+  /// (planar_observability.hpp): the transition of x_W^R (3 x 3, at its estimate) and that of
+  /// every landmark, the same for all (the rotation by -d_theta, independent of the estimate).
   const Mat3& lastWorldTransition() const { return last_F_W_; }
-  const std::vector<std::pair<int, Mat2>>& lastLandmarkTransitions() const { return last_F_L_; }
+  const Mat2& lastLandmarkTransition() const { return last_F_L_; }
   /// The last update's Jacobians: H_L at each fused landmark's estimate; H_R (here d h / d x_W^R)
   /// is zero, since a robocentric observation does not involve the world frame.
   const std::vector<PlanarMeasurementJacobian>& lastMeasurementJacobians() const { return last_H_; }
@@ -56,7 +55,7 @@ class RobocentricEkfSlam {
   std::unordered_map<int, BlockId> landmarks_;
   std::vector<int> landmark_order_;
   Mat3 last_F_W_ = Mat3::Identity();
-  std::vector<std::pair<int, Mat2>> last_F_L_;
+  Mat2 last_F_L_ = Mat2::Identity();
   std::vector<PlanarMeasurementJacobian> last_H_;
 };
 

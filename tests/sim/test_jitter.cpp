@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "sim/jitter.hpp"
+#include "tests/sim/camera_state_checks.hpp"
 #include "tests/slam/matrix_match.hpp"
 #include "sim/trajectory.hpp"
 #include "slam/geometry/so3.hpp"
@@ -50,29 +51,8 @@ std::array<std::vector<double>, 6> sampleAxes(const sim::HandShake& hs, double d
   return x;
 }
 
-sim::TrajectoryConfig orbitConfig() {
-  sim::TrajectoryConfig cfg;
-  cfg.type = sim::TrajectoryConfig::Type::Orbit;
-  cfg.center = Vector3d(0.0, 0.5, 1.0);
-  cfg.radius = 2.5;
-  cfg.height = 1.6;
-  cfg.angular_rate = 0.5;
-  cfg.start_angle = -0.4;
-  return cfg;
-}
-
-using StateFn = std::function<sim::CameraState(double)>;
-
-/// As in test_trajectory: central differences of step h for v, a, omega, alpha.
-void checkDerivatives(const StateFn& f, double t, double h, double tol_first, double tol_second) {
-  const sim::CameraState s = f(t), sp = f(t + h), sm = f(t - h);
-  INFO("t = " << t << ", h = " << h);
-  CHECK_CLOSE(s.v_w, ((sp.T_wc.t - sm.T_wc.t) / (2 * h)).eval(), tol_first);
-  CHECK_CLOSE(s.a_w, ((sp.v_w - sm.v_w) / (2 * h)).eval(), tol_second);
-  const Vector3d omega_num = slam::so3Log(sm.T_wc.R.transpose() * sp.T_wc.R) / (2 * h);
-  CHECK_CLOSE(s.omega_c, omega_num, tol_first);
-  CHECK_CLOSE(s.alpha_c, ((sp.omega_c - sm.omega_c) / (2 * h)).eval(), tol_second);
-}
+using slambot_test::checkDerivatives;
+using slambot_test::StateFn;
 
 /// A jitter given by cubic polynomials in tau = t - t0: value c0 + c1 tau + c2 tau^2 + c3 tau^3
 /// for d_c and theta, with exact derivatives. Lets a test put theta exactly at 0, at 1e-5
@@ -180,7 +160,7 @@ TEST_CASE("hand-shake derivatives match central differences", "[jitter][jacobian
 }
 
 TEST_CASE("applyJitter derivatives match central differences", "[jitter][jacobian]") {
-  const auto base = sim::makeBaseTrajectory(orbitConfig());
+  const auto base = sim::makeBaseTrajectory(slambot_test::perturbedOrbitConfig());
 
   SECTION("random hand-shake, exaggerated") {
     // 5 cm and 0.2 rad RMS so that the products of base motion and jitter matter. The
@@ -247,7 +227,7 @@ TEST_CASE("zero jitter leaves the base state unchanged", "[jitter][unit]") {
   slam::Rng rng(1);
   const sim::HandShake hs(cfg, rng);
   CHECK_FALSE(hs.active());
-  const auto base = sim::makeBaseTrajectory(orbitConfig());
+  const auto base = sim::makeBaseTrajectory(slambot_test::perturbedOrbitConfig());
   for (double t : {0.0, 1.7, 30.0}) {
     const sim::JitterSample j = hs.at(t);
     CHECK(j.d_c.isZero(0.0));

@@ -24,6 +24,7 @@
 #include "slam/geometry/so3.hpp"
 #include "slam/monoslam/constant_velocity.hpp"
 #include "slam/util/rng.hpp"
+#include "tests/sim/camera_state_checks.hpp"
 #include "tests/slam/matrix_match.hpp"
 #include "tests/support/files.hpp"
 
@@ -37,17 +38,6 @@ sim::JitterConfig processConfig(double linear_acc, double angular_acc) {
   cfg.type = sim::JitterConfig::Type::ProcessModel;
   cfg.linear_acc = linear_acc;
   cfg.angular_acc = angular_acc;
-  return cfg;
-}
-
-sim::TrajectoryConfig orbitConfig() {
-  sim::TrajectoryConfig cfg;
-  cfg.type = sim::TrajectoryConfig::Type::Orbit;
-  cfg.center = Vector3d(0.0, 0.5, 1.0);
-  cfg.radius = 2.5;
-  cfg.height = 1.6;
-  cfg.angular_rate = 0.5;
-  cfg.start_angle = -0.4;
   return cfg;
 }
 
@@ -200,15 +190,10 @@ TEST_CASE("process-model motion: rates are the derivatives of the pose between f
   const double rate = 30.0, h = 1e-5;
   slam::Rng rng(9);
   const sim::ProcessModelMotion m(processConfig(3.0, 4.0), rate, 601, rng);
-  const auto base = sim::makeBaseTrajectory(orbitConfig());
+  const auto base = sim::makeBaseTrajectory(slambot_test::perturbedOrbitConfig());
   const auto f = [&](double t) { return sim::applyProcessMotion(base->at(t), m.at(t)); };
   for (double t : {0.01, 1.005, 7.3421, 19.99, 25.0}) {  // 25 s: past the last frame (20 s)
-    INFO("t = " << t);
-    const sim::CameraState s = f(t), sp = f(t + h), sm = f(t - h);
-    CHECK_CLOSE(s.v_w, ((sp.T_wc.t - sm.T_wc.t) / (2 * h)).eval(), 1e-8);
-    CHECK_CLOSE(s.a_w, ((sp.v_w - sm.v_w) / (2 * h)).eval(), 1e-7);
-    CHECK_CLOSE(s.omega_c, (slam::so3Log(sm.T_wc.R.transpose() * sp.T_wc.R) / (2 * h)).eval(), 1e-8);
-    CHECK_CLOSE(s.alpha_c, ((sp.omega_c - sm.omega_c) / (2 * h)).eval(), 1e-7);
+    slambot_test::checkDerivatives(f, t, h, 1e-8, 1e-7);
   }
   SECTION("continuous pose at frame times; velocity of the interval that ends there") {
     for (int k : {1, 2, 150, 600}) {
@@ -245,7 +230,7 @@ TEST_CASE("process-model motion: deterministic from its stream, identity with ze
   // Zero densities: the same draws, and the base pose unchanged bit for bit.
   slam::Rng r4(7, 3, "jitter");
   const sim::ProcessModelMotion z(processConfig(0.0, 0.0), 30.0, 200, r4);
-  const auto base = sim::makeBaseTrajectory(orbitConfig());
+  const auto base = sim::makeBaseTrajectory(slambot_test::perturbedOrbitConfig());
   for (double t : {0.0, 2.71, 6.6}) {
     const sim::CameraState b0 = base->at(t), s = sim::applyProcessMotion(b0, z.at(t));
     CHECK(s.T_wc.t == b0.T_wc.t);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "sim/trajectory.hpp"
+#include "tests/sim/camera_state_checks.hpp"
 #include "tests/slam/matrix_match.hpp"
 #include "slam/geometry/so3.hpp"
 
@@ -21,22 +22,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-using StateFn = std::function<sim::CameraState(double)>;
-
-/// Compares v, a, omega, alpha of f(t) with central differences of step h:
-/// v ~ (p(t+h) - p(t-h)) / 2h, a ~ (v(t+h) - v(t-h)) / 2h,
-/// omega ~ Log(R(t-h)^T R(t+h)) / 2h, alpha ~ (omega(t+h) - omega(t-h)) / 2h.
-/// Where the functions are smooth each difference errs by h^2/6 times a third derivative,
-/// plus a rounding error of about 1e-16 |value| / h.
-void checkDerivatives(const StateFn& f, double t, double h, double tol_first, double tol_second) {
-  const sim::CameraState s = f(t), sp = f(t + h), sm = f(t - h);
-  INFO("t = " << t << ", h = " << h);
-  CHECK_CLOSE(s.v_w, ((sp.T_wc.t - sm.T_wc.t) / (2 * h)).eval(), tol_first);
-  CHECK_CLOSE(s.a_w, ((sp.v_w - sm.v_w) / (2 * h)).eval(), tol_second);
-  const Vector3d omega_num = slam::so3Log(sm.T_wc.R.transpose() * sp.T_wc.R) / (2 * h);
-  CHECK_CLOSE(s.omega_c, omega_num, tol_first);
-  CHECK_CLOSE(s.alpha_c, ((sp.omega_c - sm.omega_c) / (2 * h)).eval(), tol_second);
-}
+using slambot_test::checkDerivatives;
+using slambot_test::StateFn;
 
 sim::PoseKey key(double t, const Vector3d& p, double yaw, double pitch, double roll) {
   sim::PoseKey k;

@@ -70,11 +70,7 @@ TEST_CASE("robocentric propagation equals F P F^T + G Q G^T of the state map's n
   CHECK_MATRIX_NEAR(f.poseCovariance(), P_pose, 1e-9);
   // The transitions recorded for the observability analysis are the blocks of the numeric Fx.
   CHECK_MATRIX_NEAR(f.lastWorldTransition(), Fx.topLeftCorner(3, 3), 1e-7);
-  REQUIRE(f.lastLandmarkTransitions().size() == 2u);
-  for (int i = 0; i < 2; ++i) {
-    CHECK(f.lastLandmarkTransitions()[i].first == i);
-    CHECK_MATRIX_NEAR(f.lastLandmarkTransitions()[i].second, Fx.block(3 + 2 * i, 3 + 2 * i, 2, 2), 1e-7);
-  }
+  for (int i = 0; i < 2; ++i) CHECK_MATRIX_NEAR(f.lastLandmarkTransition(), Fx.block(3 + 2 * i, 3 + 2 * i, 2, 2), 1e-7);
   // So are the recorded measurement Jacobians: H_L of the landmark at its estimate, nothing on x_W^R.
   const Eigen::VectorXd x1 = f.state().x();
   f.observe({{1, Vec2(3.4, -2.8)}});
