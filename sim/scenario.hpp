@@ -130,6 +130,11 @@ struct BehaviourConfig {
   /// constant_velocity, waypoints, random_walk: the object stands still until this time [s]
   /// (0: moves from the start); a static object that starts to move.
   double start_after = 0.0;
+  /// constant_velocity, waypoints, random_walk: largest acceleration of the object [m/s^2]
+  /// (a walking person: 1-3); the command is reached at no more than this and the object
+  /// brakes or turns before what is ahead instead of being stopped by a contact. 0: off, the
+  /// command is applied at once and contacts stop the object within a step.
+  double max_accel = 0.0;
 };
 
 struct ObjectConfig {

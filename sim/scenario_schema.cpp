@@ -279,7 +279,7 @@ void readObstacle(MapReader& r, ObstacleConfig& o, std::map<std::string, int>& n
 
 void readBehaviour(MapReader& r, BehaviourConfig& b) {
   static const std::vector<std::string> kAllKeys = {"velocity", "points", "speed", "loop", "heading_noise_deg",
-                                                    "start_after"};
+                                                    "start_after", "max_accel"};
   using B = BehaviourConfig::Type;
   std::string type;
   if (!r.choice<B>("type", b.type,
@@ -314,7 +314,10 @@ void readBehaviour(MapReader& r, BehaviourConfig& b) {
       r.number("heading_noise_deg", b.heading_noise, atLeast(0), Need::Optional, kDeg);
       break;
   }
-  if (b.type != B::Bounce) r.number("start_after", b.start_after, atLeast(0));
+  if (b.type != B::Bounce) {
+    r.number("start_after", b.start_after, atLeast(0));
+    r.number("max_accel", b.max_accel, atLeast(0));
+  }
   r.finish();
 }
 

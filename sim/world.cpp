@@ -1,9 +1,14 @@
 #include "sim/world.hpp"
 
+#include <box2d/b2_distance.h>
 #include <box2d/box2d.h>
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
 
 #include "slam/geometry/so3.hpp"
 
@@ -52,6 +57,70 @@ void attachFootprint(b2Body* body, const Footprint& fp, double density, double r
 }
 
 double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+// A fixture of another body near an object.
+struct Near {
+  double gap;             ///< free distance between the two shapes [m] (Box2D's GJK distance)
+  Eigen::Vector2d n;      ///< unit direction from the object's closest point to the other's
+  Eigen::Vector2d v;      ///< the other body's velocity [m/s] (0 for walls and obstacles)
+};
+
+// Every fixture of another body within `reach` of the object's footprint.
+struct NearFixtures : b2QueryCallback {
+  const b2Body* self = nullptr;
+  double reach = 0.0;
+  std::vector<Near> near;
+  bool ReportFixture(b2Fixture* f) override {
+    if (f->GetBody() == self) return true;
+    for (const b2Fixture* mine = self->GetFixtureList(); mine; mine = mine->GetNext()) {
+      b2DistanceInput in;
+      in.proxyA.Set(mine->GetShape(), 0);
+      in.proxyB.Set(f->GetShape(), 0);
+      in.transformA = self->GetTransform();
+      in.transformB = f->GetBody()->GetTransform();
+      in.useRadii = true;
+      b2SimplexCache cache;
+      cache.count = 0;
+      b2DistanceOutput out;
+      b2Distance(&out, &cache, &in);
+      const Eigen::Vector2d d(out.pointB.x - out.pointA.x, out.pointB.y - out.pointA.y);
+      const b2Vec2 vo = f->GetBody()->GetLinearVelocity();
+      if (out.distance <= reach && d.norm() > 0.0) near.push_back({out.distance, d.normalized(), Eigen::Vector2d(vo.x, vo.y)});
+    }
+    return true;
+  }
+};
+
+std::vector<Near> nearFixtures(const b2World& world, const b2Body* body, double reach) {
+  NearFixtures q;
+  q.self = body;
+  q.reach = reach;
+  b2AABB box;
+  box.lowerBound.Set(std::numeric_limits<float>::max(), std::numeric_limits<float>::max());
+  box.upperBound = -box.lowerBound;
+  for (const b2Fixture* f = body->GetFixtureList(); f; f = f->GetNext()) {
+    b2AABB a;
+    f->GetShape()->ComputeAABB(&a, body->GetTransform(), 0);
+    box.Combine(a);
+  }
+  const b2Vec2 r(static_cast<float>(reach), static_cast<float>(reach));
+  box.lowerBound -= r;
+  box.upperBound += r;
+  world.QueryAABB(&q, box);
+  return q.near;
+}
+
+// Clearance kept to what is ahead by an acceleration-limited walker [m].
+constexpr double kStandOffM = 0.1;
+
+// The commanded velocity v_cmd reached from v_now with an acceleration of at most a_max over
+// dt: a velocity step longer than a_max dt is shortened to it.
+Eigen::Vector2d accelerationLimited(const Eigen::Vector2d& v_now, const Eigen::Vector2d& v_cmd, double a_max,
+                                    double dt) {
+  const Eigen::Vector2d dv = v_cmd - v_now;
+  const double n = dv.norm(), limit = a_max * dt;
+  return n <= limit ? v_cmd : Eigen::Vector2d(v_now + dv * (limit / n));
+}
 
 }  // namespace
 
@@ -229,6 +298,10 @@ void World::advanceFrame() {
         body->SetLinearVelocity(b2Vec2(0.0f, 0.0f));
         continue;
       }
+      if (b.max_accel > 0.0 && b.type != BehaviourConfig::Type::Bounce) {
+        commandLimited(i);
+        continue;
+      }
       switch (b.type) {
         case BehaviourConfig::Type::ConstantVelocity:
           // Commanded every step: contacts can stop the object but not turn it.
@@ -275,6 +348,75 @@ void World::advanceFrame() {
   }
   ++frame_;
   readStates(false);
+}
+
+// A walker of bounded acceleration (behaviour.max_accel, docs/scenario-format.md): the
+// behaviour's command is reached at no more than a_max, and the walker keeps clear of what is
+// near by braking in time, so that no contact stops it within a step. Towards every fixture
+// within its braking distance (closest-point distance g, direction n) the commanded velocity's
+// component along n, relative to that body's velocity, is capped at sqrt(2 a_max (g - stand-off)),
+// the closing speed from which it can stop in the free distance (stand-off 0.1 m); the rest of the command (along the obstacle) is kept, so the
+// walker slows down and slides past. The random walk also mirrors its heading off a surface it
+// is heading for within that distance; its heading diffuses as without the limit (as its own
+// state, no longer reset from the velocity) and the velocity follows it. A waypoint counts as
+// reached within the braking distance of walking speed, v^2 / (2 a_max) (the corner is cut,
+// as a person cuts it).
+void World::commandLimited(std::size_t i) {
+  Physics& ph = *physics_;
+  b2Body* body = ph.bodies[i];
+  const BehaviourConfig& b = scenario_.world.objects[i].behaviour;
+  const double a = b.max_accel;
+  const b2Vec2 vb = body->GetLinearVelocity();
+  const Eigen::Vector2d v_now(vb.x, vb.y);
+  const double top = std::max(v_now.norm(), b.type == BehaviourConfig::Type::ConstantVelocity ? b.velocity.norm() : b.speed);
+  // Another walker may come the other way: braking distance at twice the top speed.
+  const auto near = nearFixtures(ph.world, body, kStandOffM + 2.0 * top * top / a + 2.0 * top * ph.dt);
+  Eigen::Vector2d v_cmd = Eigen::Vector2d::Zero();
+  switch (b.type) {
+    case BehaviourConfig::Type::ConstantVelocity:
+      v_cmd = b.velocity;
+      break;
+    case BehaviourConfig::Type::Waypoints: {
+      std::size_t& k = ph.waypoint[i];
+      if (k >= b.waypoints.size()) break;
+      const b2Vec2 p = body->GetPosition();
+      const double reach = std::max(b.speed * ph.dt, 0.5 * b.speed * b.speed / a);
+      Eigen::Vector2d d = b.waypoints[k] - Eigen::Vector2d(p.x, p.y);
+      if (d.norm() <= reach) {
+        k = k + 1;
+        if (k >= b.waypoints.size() && b.loop) k = 0;
+        if (k >= b.waypoints.size()) break;
+        d = b.waypoints[k] - Eigen::Vector2d(p.x, p.y);
+      }
+      if (d.norm() > 0.0) v_cmd = b.speed * d.normalized();
+      break;
+    }
+    case BehaviourConfig::Type::RandomWalk: {
+      double& h = ph.heading[i];
+      h = wrapAngle(h + b.heading_noise * std::sqrt(ph.dt) * ph.behaviour_rng[i].normal());
+      Eigen::Vector2d u(std::cos(h), std::sin(h));
+      for (const Near& o : near) {
+        const double towards = u.dot(o.n), closing = b.speed * towards - o.v.dot(o.n);
+        if (towards > 0.0 && closing > 0.0 && o.gap <= kStandOffM + 0.5 * closing * closing / a) {
+          u -= 2.0 * towards * o.n;  // mirror the heading off the surface ahead
+          h = std::atan2(u.y(), u.x());
+        }
+      }
+      v_cmd = b.speed * u;
+      break;
+    }
+    case BehaviourConfig::Type::Bounce:
+      break;
+  }
+  for (const Near& o : near) {
+    // The closing speed, relative to the other body, that can still stop in the gap (both
+    // walkers brake, so each gets the whole gap: conservative for a pair).
+    const double allowed = std::sqrt(2.0 * a * std::max(0.0, o.gap - kStandOffM));
+    const double closing = (v_cmd - o.v).dot(o.n);
+    if (closing > allowed) v_cmd -= (closing - allowed) * o.n;
+  }
+  const Eigen::Vector2d v = accelerationLimited(v_now, v_cmd, a, ph.dt);
+  body->SetLinearVelocity(b2Vec2(static_cast<float>(v.x()), static_cast<float>(v.y())));
 }
 
 void World::readStates(bool first) {

@@ -75,6 +75,7 @@ class World {
  private:
   struct Physics;
   void readStates(bool first);
+  void commandLimited(std::size_t object);  // one physics step of a behaviour with max_accel
 
   const Scenario& scenario_;
   std::unique_ptr<Physics> physics_;
