@@ -785,3 +785,22 @@ TEST_CASE("camera.jitter type process_model: keys, defaults and errors", "[scena
     CHECK(d.path == "camera.jitter.translation_mm");
   }
 }
+
+TEST_CASE("behaviour.max_accel: read for the walking behaviours, refused for bounce and below 0", "[scenario][unit]") {
+  auto load = [](const std::vector<std::string>& overrides) {
+    return sim::loadScenarioFile(std::string(SLAMBOT_SOURCE_DIR) + "/scenarios/room_walkers.yaml", overrides);
+  };
+  const auto ok = load({"world.objects[1].behaviour.max_accel=2.5"});
+  INFO(allErrors(ok));
+  REQUIRE(ok.ok());
+  CHECK(ok.scenario->world.objects[1].behaviour.max_accel == 2.5);
+  CHECK(ok.scenario->world.objects[0].behaviour.max_accel == 0.0);  // off unless given
+  const auto neg = load({"world.objects[2].behaviour.max_accel=-1"});
+  REQUIRE(neg.errors.size() == 1);
+  CHECK(neg.errors[0].path == "world.objects[2].behaviour.max_accel");
+  CHECK(neg.errors[0].message == "must be >= 0, got -1");
+  const auto bounce = load({"world.objects[0].behaviour={type: bounce, velocity: [1, 0], max_accel: 2}"});
+  REQUIRE(bounce.errors.size() == 1);
+  CHECK(bounce.errors[0].path == "world.objects[0].behaviour.max_accel");
+  CHECK(bounce.errors[0].message == "key 'max_accel' is not used by behaviour type 'bounce'");
+}

@@ -1,7 +1,9 @@
 // sim::World: objects follow their behaviours, collide with walls, and the generated points
 // lie where the scenario says. Scenarios are built in code here (the loader has its own tests).
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "sim/world.hpp"
 
@@ -220,4 +222,94 @@ TEST_CASE("the world is deterministic: same seed same states, bit for bit", "[wo
     differs = differs || w1.objects()[0].p_w != w3.objects()[0].p_w;
   }
   CHECK(differs);  // another run index gives another random walk
+}
+
+namespace {
+
+// Largest frame-to-frame acceleration |v_k - v_(k-1)| * frame rate of each object over `frames`.
+std::vector<double> largestAcceleration(const sim::Scenario& s, int frames) {
+  sim::World world(s, 0);
+  std::vector<double> a(s.world.objects.size(), 0.0);
+  std::vector<Eigen::Vector2d> v(s.world.objects.size(), Eigen::Vector2d::Zero());
+  for (int k = 0; k < frames; ++k) {
+    world.advanceFrame();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      a[i] = std::max(a[i], (world.objects()[i].v_w - v[i]).norm() * s.camera.frame_rate);
+      v[i] = world.objects()[i].v_w;
+    }
+  }
+  return a;
+}
+
+}  // namespace
+
+TEST_CASE("max_accel: walkers brake and turn at no more than it, where without it contacts stop them within a frame",
+          "[world][unit]") {
+  // A walker into a wall, one on a waypoint loop with right-angle corners, a random walk in a
+  // small pen, and two walkers heading for each other: every behaviour and both kinds of
+  // obstacle. Box2D integrates in single precision, so the bound holds to 1e-3 of it.
+  sim::Scenario s = pen(2.0);
+  sim::ObjectConfig cv = object("cv", sim::BehaviourConfig::Type::ConstantVelocity);
+  cv.position = Eigen::Vector2d(-1.0, -1.5);
+  cv.behaviour.velocity = Eigen::Vector2d(1.0, 0.0);
+  sim::ObjectConfig wp = object("wp", sim::BehaviourConfig::Type::Waypoints);
+  wp.position = Eigen::Vector2d(-1.0, 1.0);
+  wp.behaviour.waypoints = {{1.0, 1.0}, {1.0, -0.5}, {-1.0, -0.5}};
+  wp.behaviour.speed = 0.8;
+  sim::ObjectConfig rw = object("rw", sim::BehaviourConfig::Type::RandomWalk);
+  rw.behaviour.speed = 1.0;
+  rw.behaviour.heading_noise = 1.0;
+  rw.position = Eigen::Vector2d(0.0, 0.2);
+  s.world.objects = {cv, wp, rw};
+  const std::vector<double> free = largestAcceleration(s, 600);
+  CHECK(free[0] > 20.0);  // stopped by the wall within one frame: 1 m/s in 1/30 s
+  CHECK(free[1] > 20.0);  // a right-angle corner: 0.8 sqrt(2) m/s in one frame
+  for (auto& o : s.world.objects) o.behaviour.max_accel = 2.0;
+  const std::vector<double> limited = largestAcceleration(s, 600);
+  for (std::size_t i = 0; i < limited.size(); ++i) {
+    INFO(s.world.objects[i].name << ": " << free[i] << " m/s^2 without the limit, " << limited[i] << " with");
+    CHECK(limited[i] <= 2.0 * (1.0 + 1e-3));
+  }
+
+  sim::World world(s, 0);
+  double turned = 0.0, prev = 0.0, closest_corner = 1e9;
+  for (int k = 0; k < 600; ++k) {
+    world.advanceFrame();
+    const auto& r = world.objects()[2];
+    CHECK(std::abs(r.p_w.x()) < 1.9);
+    CHECK(std::abs(r.p_w.y()) < 1.9);
+    const double h = std::atan2(r.v_w.y(), r.v_w.x());
+    if (k > 0) turned += std::abs(std::remainder(h - prev, 2 * M_PI));
+    prev = h;
+    closest_corner = std::min(closest_corner, (world.objects()[1].p_w - Eigen::Vector2d(1.0, -0.5)).norm());
+  }
+  // The wall at x = 1.9 (inner face): the circle stops its radius plus the 0.1 m stand-off
+  // before it, at rest.
+  CHECK(world.objects()[0].p_w.x() == Approx(1.9 - 0.25 - 0.1).margin(0.02));
+  CHECK(world.objects()[0].v_w.norm() < 1e-3);
+  // The corner is cut, from within the braking distance v^2 / (2 a) = 0.16 m, but visited.
+  CHECK(closest_corner < 0.8 * 0.8 / (2 * 2.0) + 0.05);
+  CHECK(turned > 2.0);  // the heading still diffuses
+
+  SECTION("two walkers heading for each other stop short of a contact") {
+    sim::Scenario t = pen(3.0);
+    sim::ObjectConfig a = object("a", sim::BehaviourConfig::Type::ConstantVelocity);
+    a.position = Eigen::Vector2d(-1.5, 0.0);
+    a.behaviour.velocity = Eigen::Vector2d(1.0, 0.0);
+    sim::ObjectConfig b = a;
+    b.name = "b";
+    b.position = Eigen::Vector2d(1.5, 0.0);
+    b.behaviour.velocity = Eigen::Vector2d(-1.0, 0.0);
+    t.world.objects = {a, b};
+    CHECK(largestAcceleration(t, 120)[0] > 20.0);
+    for (auto& o : t.world.objects) o.behaviour.max_accel = 2.0;
+    const std::vector<double> l = largestAcceleration(t, 120);
+    CHECK(l[0] <= 2.0 * (1.0 + 1e-3));
+    CHECK(l[1] <= 2.0 * (1.0 + 1e-3));
+    sim::World w(t, 0);
+    for (int k = 0; k < 120; ++k) w.advanceFrame();
+    const double gap = (w.objects()[0].p_w - w.objects()[1].p_w).norm() - 0.5;
+    CHECK(gap > 0.05);
+    CHECK(gap < 0.3);
+  }
 }
