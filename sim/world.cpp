@@ -354,10 +354,11 @@ void World::advanceFrame() {
 // behaviour's command is reached at no more than a_max, and the walker keeps clear of what is
 // near by braking in time, so that no contact stops it within a step. Towards every fixture
 // within its braking distance (closest-point distance g, direction n) the commanded velocity's
-// component along n, relative to that body's velocity, is capped at sqrt(2 a_max (g - stand-off)),
-// the closing speed from which it can stop in the free distance (stand-off 0.1 m); the rest of the command (along the obstacle) is kept, so the
+// component along n, relative to that body's velocity, is capped at sqrt(a_max (g - stand-off)),
+// the closing speed from which it can stop in the free distance at a_max / 2 (stand-off 0.1 m;
+// the other half of the limit is left to the lag of the velocity behind the command); the rest of the command (along the obstacle) is kept, so the
 // walker slows down and slides past. The random walk also mirrors its heading off a surface it
-// is heading for within that distance; its heading diffuses as without the limit (as its own
+// is heading for (or moving towards) within that distance; its heading diffuses as without the limit (as its own
 // state, no longer reset from the velocity) and the velocity follows it. A waypoint counts as
 // reached within the braking distance of walking speed, v^2 / (2 a_max) (the corner is cut,
 // as a person cuts it).
@@ -369,8 +370,11 @@ void World::commandLimited(std::size_t i) {
   const b2Vec2 vb = body->GetLinearVelocity();
   const Eigen::Vector2d v_now(vb.x, vb.y);
   const double top = std::max(v_now.norm(), b.type == BehaviourConfig::Type::ConstantVelocity ? b.velocity.norm() : b.speed);
-  // Another walker may come the other way: braking distance at twice the top speed.
-  const auto near = nearFixtures(ph.world, body, kStandOffM + 2.0 * top * top / a + 2.0 * top * ph.dt);
+  // Braking is planned at half the limit, a_max / 2, so that the other half is left to the
+  // velocity, which lags the command (a random walk's heading turns faster than its velocity
+  // follows): a closing speed c needs c^2 / a_max of distance. Another walker may come the
+  // other way, a closing speed of twice the top speed.
+  const auto near = nearFixtures(ph.world, body, kStandOffM + 4.0 * top * top / a + 2.0 * top * ph.dt);
   Eigen::Vector2d v_cmd = Eigen::Vector2d::Zero();
   switch (b.type) {
     case BehaviourConfig::Type::ConstantVelocity:
@@ -396,8 +400,8 @@ void World::commandLimited(std::size_t i) {
       h = wrapAngle(h + b.heading_noise * std::sqrt(ph.dt) * ph.behaviour_rng[i].normal());
       Eigen::Vector2d u(std::cos(h), std::sin(h));
       for (const Near& o : near) {
-        const double towards = u.dot(o.n), closing = b.speed * towards - o.v.dot(o.n);
-        if (towards > 0.0 && closing > 0.0 && o.gap <= kStandOffM + 0.5 * closing * closing / a) {
+        const double towards = u.dot(o.n), closing = std::max(b.speed * towards, v_now.dot(o.n)) - o.v.dot(o.n);
+        if (towards > 0.0 && closing > 0.0 && o.gap <= kStandOffM + closing * closing / a) {
           u -= 2.0 * towards * o.n;  // mirror the heading off the surface ahead
           h = std::atan2(u.y(), u.x());
         }
@@ -411,7 +415,7 @@ void World::commandLimited(std::size_t i) {
   for (const Near& o : near) {
     // The closing speed, relative to the other body, that can still stop in the gap (both
     // walkers brake, so each gets the whole gap: conservative for a pair).
-    const double allowed = std::sqrt(2.0 * a * std::max(0.0, o.gap - kStandOffM));
+    const double allowed = std::sqrt(a * std::max(0.0, o.gap - kStandOffM));
     const double closing = (v_cmd - o.v).dot(o.n);
     if (closing > allowed) v_cmd -= (closing - allowed) * o.n;
   }

@@ -89,13 +89,15 @@ namespace {
 // (docs/bot.md, section 17.6):
 // - pooled: every tracker of every run at a frame, against chi2(6 N)/N for its N values (the
 //   statistic of `slambot mc`). The ~11 trackers of a walker seen in a frame share its motion
-//   and the camera's error (measured intra-class correlation 0.3-0.7), so the values are not
+//   and the camera's error (measured intra-class correlation 0.13-0.81), so the values are not
 //   independent and the band is too narrow for their mean: its size is unknown.
 // - one per run: per frame, the oldest tracker of age >= 10 of each run (ties: lowest id),
 //   chosen without looking at its error. The runs are independent, so for a consistent filter
 //   the frame's mean is chi2(6 N)/N, N the runs with such a tracker: each frame's test has size
-//   5%, and with the measured autocorrelation a consistent filter's fraction in band has its 1%
-//   quantile at 0.90 (simulated, tools/analysis/bot_band_stats.py), far above the 0.8 of the bar.
+//   5%, and with the measured autocorrelation (lag 1: 0.37-0.98) a consistent filter's fraction
+//   in band has its 1% quantile at 0.80-0.93 (simulated, tools/analysis/bot_band_stats.py): the
+//   bar of 0.8 fails such a filter in at most about 1.5% of batches. (An IMM's NEES is not
+//   chi-square even when the IMM is right; docs/bot.md, section 17.6, measures what that costs.)
 struct BandFractions {
   double pooled = 0.0;
   double one_per_run = 0.0;

@@ -230,7 +230,8 @@ namespace {
 std::vector<double> largestAcceleration(const sim::Scenario& s, int frames) {
   sim::World world(s, 0);
   std::vector<double> a(s.world.objects.size(), 0.0);
-  std::vector<Eigen::Vector2d> v(s.world.objects.size(), Eigen::Vector2d::Zero());
+  std::vector<Eigen::Vector2d> v;  // from the initial state (a constant_velocity object starts moving)
+  for (const sim::ObjectState& o : world.objects()) v.push_back(o.v_w);
   for (int k = 0; k < frames; ++k) {
     world.advanceFrame();
     for (std::size_t i = 0; i < a.size(); ++i) {
