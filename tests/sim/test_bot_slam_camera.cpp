@@ -89,7 +89,7 @@ namespace {
 // (docs/bot.md, section 17.6):
 // - pooled: every tracker of every run at a frame, against chi2(6 N)/N for its N values (the
 //   statistic of `slambot mc`). The ~11 trackers of a walker seen in a frame share its motion
-//   and the camera's error (measured intra-class correlation 0.13-0.81), so the values are not
+//   and the camera's error (measured intra-class correlation 0.20-0.81), so the values are not
 //   independent and the band is too narrow for their mean: its size is unknown.
 // - one per run: per frame, the oldest tracker of age >= 10 of each run (ties: lowest id),
 //   chosen without looking at its error. The runs are independent, so for a consistent filter
