@@ -85,7 +85,8 @@ struct NearFixtures : b2QueryCallback {
       b2Distance(&out, &cache, &in);
       const Eigen::Vector2d d(out.pointB.x - out.pointA.x, out.pointB.y - out.pointA.y);
       const b2Vec2 vo = f->GetBody()->GetLinearVelocity();
-      if (out.distance <= reach && d.norm() > 0.0) near.push_back({out.distance, d.normalized(), Eigen::Vector2d(vo.x, vo.y)});
+      if (out.distance <= reach && d.norm() > 0.0)
+        near.push_back({out.distance, d.normalized(), Eigen::Vector2d(vo.x, vo.y)});
     }
     return true;
   }
@@ -355,13 +356,13 @@ void World::advanceFrame() {
 // near by braking in time, so that no contact stops it within a step. Towards every fixture
 // within its braking distance (closest-point distance g, direction n) the commanded velocity's
 // component along n, relative to that body's velocity, is capped at sqrt(a_max (g - stand-off)),
-// the closing speed from which it can stop in the free distance at a_max / 2 (stand-off 0.1 m;
-// the other half of the limit is left to the lag of the velocity behind the command); the rest of the command (along the obstacle) is kept, so the
-// walker slows down and slides past. The random walk also mirrors its heading off a surface it
-// is heading for (or moving towards) within that distance; its heading diffuses as without the limit (as its own
-// state, no longer reset from the velocity) and the velocity follows it. A waypoint counts as
-// reached within the braking distance of walking speed, v^2 / (2 a_max) (the corner is cut,
-// as a person cuts it).
+// the closing speed from which it stops in the free distance at a_max / 2 (stand-off 0.1 m; the
+// other half of the limit is left to the velocity's lag behind the command); the rest of the
+// command, along the obstacle, is kept, so the walker slows down and slides past. The random
+// walk also mirrors its heading off a surface it is heading for (or still moving towards)
+// within that distance; its heading diffuses as without the limit (as its own state, no longer
+// reset from the velocity) and the velocity follows it. A waypoint counts as reached within the
+// braking distance of walking speed, v^2 / (2 a_max) (the corner is cut, as a person cuts it).
 void World::commandLimited(std::size_t i) {
   Physics& ph = *physics_;
   b2Body* body = ph.bodies[i];
@@ -369,7 +370,8 @@ void World::commandLimited(std::size_t i) {
   const double a = b.max_accel;
   const b2Vec2 vb = body->GetLinearVelocity();
   const Eigen::Vector2d v_now(vb.x, vb.y);
-  const double top = std::max(v_now.norm(), b.type == BehaviourConfig::Type::ConstantVelocity ? b.velocity.norm() : b.speed);
+  const double walking = b.type == BehaviourConfig::Type::ConstantVelocity ? b.velocity.norm() : b.speed;
+  const double top = std::max(v_now.norm(), walking);
   // Braking is planned at half the limit, a_max / 2, so that the other half is left to the
   // velocity, which lags the command (a random walk's heading turns faster than its velocity
   // follows): a closing speed c needs c^2 / a_max of distance. Another walker may come the
@@ -400,7 +402,8 @@ void World::commandLimited(std::size_t i) {
       h = wrapAngle(h + b.heading_noise * std::sqrt(ph.dt) * ph.behaviour_rng[i].normal());
       Eigen::Vector2d u(std::cos(h), std::sin(h));
       for (const Near& o : near) {
-        const double towards = u.dot(o.n), closing = std::max(b.speed * towards, v_now.dot(o.n)) - o.v.dot(o.n);
+        const double towards = u.dot(o.n);
+        const double closing = std::max(b.speed * towards, v_now.dot(o.n)) - o.v.dot(o.n);
         if (towards > 0.0 && closing > 0.0 && o.gap <= kStandOffM + closing * closing / a) {
           u -= 2.0 * towards * o.n;  // mirror the heading off the surface ahead
           h = std::atan2(u.y(), u.x());
