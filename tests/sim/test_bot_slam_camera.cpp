@@ -152,7 +152,9 @@ TEST_CASE("room_walkers with MonoSLAMBOT: trackers in their ANEES band for 80% o
   // The issue's bar: 20 runs of 20 s, at the scenario's seed 7 and at seed 8; per frame the
   // trackers' NEES from their 10th frame on inside the two-sided 95% band in at least 80% of
   // the frames. Asserted on the statistic of known size (one tracker per run); the pooled one
-  // is printed beside it. Figures: docs/bot.md, section 17.6.
+  // is printed beside it. NOT MET: one tracker per run 102 of 543 frames (0.188) at seed 7 and
+  // 63 of 542 (0.116) at seed 8; pooled 0.094 and 0.024. Why, and what is left: docs/bot.md,
+  // sections 17.6-17.7.
   for (std::uint64_t seed : {7u, 8u}) {
     sim::Scenario s = load({"estimator.type=monoslambot"});
     s.seed = seed;
