@@ -111,6 +111,13 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
                        {"max_lateral_acc", p.pursuit.max_lateral_acc}};
     j["driver"] = dj;
   }
+  if (r.planar_body) {
+    // The robot as a Box2D body (docs/planar-slam.md, section 15.5): how often it touched
+    // something, the moving objects of robot.objects included.
+    j["robot_body"] = {{"collision_steps", r.planar_body->collision_steps},
+                       {"object_collision_steps", r.planar_body->object_collision_steps},
+                       {"objects", scenario.planar->objects.size()}};
+  }
   if (r.association) {
     // Unknown data association of a planar EKF-SLAM run (docs/planar-slam.md, section 16),
     // counted against the returns' true ids.
@@ -373,18 +380,35 @@ void writeRunDirectory(const Scenario& scenario, const RunResult& r, const std::
     writeFileAtomic(out.file("image_measurements.csv"), imageMeasurementsCsv(r.image_measurements));
     writeFileAtomic(out.file("image_tracks.csv"), imageTracksCsv(r.image_tracks));
   }
+  if (r.planar_body && !r.planar_body->objects.empty()) {
+    // The moving objects of robot.objects at every scan, as `slambot simulate` writes a camera
+    // world's (docs/output-formats.md, truth_objects.csv).
+    TextFile f(out.file("truth_objects.csv"));
+    f.printf("frame,t,object,name,x,y,yaw,vx,vy,yaw_rate\n");
+    const std::vector<ObjectConfig>& oc = scenario.planar->objects;
+    for (std::size_t k = 0; k < r.planar_body->objects.size(); ++k)
+      for (std::size_t i = 0; i < r.planar_body->objects[k].size(); ++i) {
+        const ObjectState& o = r.planar_body->objects[k][i];
+        f.printf("%zu,%.17g,%zu,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", k, r.planar_body->t[k], i,
+                 oc[i].name.c_str(), o.p_w.x(), o.p_w.y(), o.yaw, o.v_w.x(), o.v_w.y(), o.yaw_rate);
+      }
+    f.close();
+  }
   {
-    // The world's fixed geometry, for plots: walls and obstacles on the ground plane.
+    // The world's fixed geometry, for plots: walls and obstacles on the ground plane (a planar
+    // robot's: robot.walls and robot.obstacles).
+    const std::vector<WallConfig>& walls = scenario.planar ? scenario.planar->walls : scenario.world.walls;
+    const std::vector<ObstacleConfig>& obstacles = scenario.planar ? scenario.planar->obstacles : scenario.world.obstacles;
     nlohmann::json w;
     w["walls"] = nlohmann::json::array();
-    for (const WallConfig& c : scenario.world.walls)
+    for (const WallConfig& c : walls)
       w["walls"].push_back({{"name", c.name},
                             {"from", {c.from.x(), c.from.y()}},
                             {"to", {c.to.x(), c.to.y()}},
                             {"height", c.height},
                             {"thickness", c.thickness}});
     w["obstacles"] = nlohmann::json::array();
-    for (const ObstacleConfig& o : scenario.world.obstacles) {
+    for (const ObstacleConfig& o : obstacles) {
       const bool box = o.footprint.shape == Footprint::Shape::Box;
       nlohmann::json j = {{"name", o.name},
                           {"shape", box ? "box" : "circle"},

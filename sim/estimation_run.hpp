@@ -100,6 +100,15 @@ struct RunResult {
   std::optional<LocalMapsResult> local_maps;
   /// Planar EKF-SLAM with estimator.association other than known: what the association did.
   std::optional<slam::AssociationCounts> association;
+  /// A planar robot with truth: box2d (docs/planar-slam.md, section 15.5): the control steps in
+  /// which it touched something and those in which it touched a moving object; with
+  /// robot.objects their states at every scan (truth_objects.csv), frame by frame.
+  struct PlanarBody {
+    int collision_steps = 0, object_collision_steps = 0;
+    std::vector<double> t;                               ///< per frame [s]
+    std::vector<std::vector<ObjectState>> objects;       ///< per frame, per object
+  };
+  std::optional<PlanarBody> planar_body;
   double seconds = 0.0;          ///< filter time (predict + update) of the whole run [s]; not deterministic
   bool image = false;            ///< sensor type `image`: the image_* members are filled
   std::vector<ImageMeasurementRecord> image_measurements;  ///< every front-end measurement

@@ -28,7 +28,15 @@ void countEvent(const slam::SensorEvent& e, bool used, std::vector<SensorUse>* u
 RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
   if (scenario.planar) {
     PlanarRun source(scenario, options.run);
-    return runFromSource(scenario, source, options);
+    RunResult r = runFromSource(scenario, source, options);
+    if (scenario.planar->box2d) {
+      RunResult::PlanarBody& b = r.planar_body.emplace();
+      b.collision_steps = source.collisionSteps();
+      b.object_collision_steps = source.objectCollisionSteps();
+      b.objects = source.objectStates();
+      for (std::size_t k = 0; k < b.objects.size(); ++k) b.t.push_back(source.frameTimeOf(static_cast<int>(k)));
+    }
+    return r;
   }
   SimulatedRun source(scenario, options.run);
   return runFromSource(scenario, source, options);

@@ -361,6 +361,14 @@ struct PlanarConfig {
   int substeps = 8;             ///< box2d: Box2D steps per control step
   std::vector<WallConfig> walls;
   std::vector<ObstacleConfig> obstacles;
+  /// box2d: moving objects in the robot's Box2D world (YAML robot.objects, the keys of
+  /// world.objects without `features`): they move by the same behaviours as the camera
+  /// scenarios' objects (sim/physics_bodies.hpp), collide with the robot and, with `sensor`,
+  /// occlude its returns. Not landmarks: no estimator is told about them.
+  std::vector<ObjectConfig> objects;
+  /// false (YAML robot.objects_collide): the objects pass through the robot but still block its
+  /// rays, the control that separates occlusion from being pushed.
+  bool objects_collide = true;
   /// The range-bearing sensor as a model of its own (YAML robot.sensor, truth: box2d only;
   /// sim/planar/range_bearing_sensor.hpp): the landmarks are Box2D poles, seen in a field of view
   /// and range, occluded by ray casts, with noise, dropout and clutter. Unset: the course

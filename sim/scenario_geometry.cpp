@@ -71,37 +71,56 @@ std::string label(const std::string& kind, std::size_t i, const std::string& nam
 
 }  // namespace
 
-void checkWorldGeometry(MapReader& world, const Scenario& s) {
-  const WorldConfig& w = s.world;
-  const YAML::Node objects = world.get("objects");
+namespace {
+
+// Each moving object of the list under `key` of `section` clear of the walls, the obstacles,
+// the objects before it and the `extra` shapes (each with its description) at t = 0.
+void checkObjectsClear(MapReader& section, const std::string& key, const std::vector<WallConfig>& walls,
+                       const std::vector<ObstacleConfig>& obstacles, const std::vector<ObjectConfig>& objects,
+                       std::vector<std::pair<Shape2, std::string>> fixed) {
+  const YAML::Node nodes = section.get(key);
   std::vector<Shape2> moving;
-  for (const ObjectConfig& o : w.objects) moving.push_back(shapeOf(o.footprint, o.position, o.yaw));
-  std::vector<std::pair<Shape2, std::string>> fixed;
-  for (std::size_t i = 0; i < w.walls.size(); ++i) {
-    const WallConfig& wall = w.walls[i];
+  for (const ObjectConfig& o : objects) moving.push_back(shapeOf(o.footprint, o.position, o.yaw));
+  for (std::size_t i = 0; i < walls.size(); ++i) {
+    const WallConfig& wall = walls[i];
     const Eigen::Vector2d d = wall.to - wall.from;
     Footprint f;
     f.size = {d.norm(), wall.thickness};
     fixed.emplace_back(shapeOf(f, 0.5 * (wall.from + wall.to), std::atan2(d.y(), d.x())),
                        label("wall", i, wall.name));
   }
-  for (std::size_t i = 0; i < w.obstacles.size(); ++i)
-    fixed.emplace_back(shapeOf(w.obstacles[i].footprint, w.obstacles[i].position, w.obstacles[i].yaw),
-                       label("obstacle", i, w.obstacles[i].name));
-  if (objects.IsSequence()) {
-    for (std::size_t i = 0; i < moving.size() && i < objects.size(); ++i) {
-      const std::string path = indexPath(world.at("objects"), i);
-      for (const auto& [shape, what] : fixed)
-        if (overlap(moving[i], shape))
-          world.diag().error(objects[i].Mark(), path,
+  for (std::size_t i = 0; i < obstacles.size(); ++i)
+    fixed.emplace_back(shapeOf(obstacles[i].footprint, obstacles[i].position, obstacles[i].yaw),
+                       label("obstacle", i, obstacles[i].name));
+  if (!nodes.IsSequence()) return;
+  for (std::size_t i = 0; i < moving.size() && i < nodes.size(); ++i) {
+    const std::string path = indexPath(section.at(key), i);
+    for (const auto& [shape, what] : fixed)
+      if (overlap(moving[i], shape))
+        section.diag().error(nodes[i].Mark(), path,
                              "starts inside " + what + " (their footprints overlap at t = 0); move it clear");
-      for (std::size_t k = 0; k < i; ++k)
-        if (overlap(moving[i], moving[k]))
-          world.diag().error(objects[i].Mark(), path,
-                             "overlaps " + label("object", k, w.objects[k].name) +
+    for (std::size_t k = 0; k < i; ++k)
+      if (overlap(moving[i], moving[k]))
+        section.diag().error(nodes[i].Mark(), path,
+                             "overlaps " + label("object", k, objects[k].name) +
                                  " at t = 0 (their footprints intersect); move them apart");
-    }
   }
+}
+
+}  // namespace
+
+void checkRobotGeometry(MapReader& robot, const PlanarConfig& p, const Eigen::Vector2d& start) {
+  if (!p.box2d || p.objects.empty()) return;
+  Shape2 disc;
+  disc.circle = true;
+  disc.c = start;
+  disc.r = p.radius;
+  checkObjectsClear(robot, "objects", p.walls, p.obstacles, p.objects, {{disc, "the robot (robot.radius at its start)"}});
+}
+
+void checkWorldGeometry(MapReader& world, const Scenario& s) {
+  const WorldConfig& w = s.world;
+  checkObjectsClear(world, "objects", w.walls, w.obstacles, w.objects, {});
 
   // The known target must be in view at the first frame: each point's depth along the optical
   // axis in the sensor's [min_depth, max_depth] and its noise-free pixel inside the image,

@@ -17,4 +17,8 @@ namespace sim::yaml {
 /// a scenario without other errors (the trajectory must be buildable).
 void checkWorldGeometry(MapReader& world, const Scenario& s);
 
+/// The same check of a planar robot's moving objects (robot.objects, truth: box2d) against its
+/// walls, obstacles, each other and the robot's disc at `start` [m].
+void checkRobotGeometry(MapReader& robot, const PlanarConfig& p, const Eigen::Vector2d& start);
+
 }  // namespace sim::yaml

@@ -578,7 +578,7 @@ void readRobot(MapReader& r, PlanarConfig& p) {
       "sigma_speed_fraction", "sigma_turn_rate_deg", "sigma_range", "sigma_bearing_deg", "max_steer_deg",
       "max_steer_rate_deg", "wheelbase", "observe_every", "at_waypoint", "loops", "sigma_speed", "sigma_steer_deg",
       "unbiased_increment", "waypoints", "odometry_id", "range_bearing_id", "truth", "radius", "substeps", "walls",
-      "obstacles", "sensor", "driver", "pursuit"};
+      "obstacles", "objects", "objects_collide", "sensor", "driver", "pursuit"};
   using C = PlanarConfig::Course;
   std::string course;
   if (!r.choice<C>("course", p.course, {{"huang_circle", C::HuangCircle}, {"bailey_loop", C::BaileyLoop}},
@@ -598,7 +598,7 @@ void readRobot(MapReader& r, PlanarConfig& p) {
       r.diag().error(r.get("truth").Mark(), r.at("truth"), "expected one of generator, box2d; got '" + truth + "'");
     p.box2d = truth == "box2d";
   }
-  for (const char* k : {"radius", "substeps", "walls", "obstacles", "sensor"})
+  for (const char* k : {"radius", "substeps", "walls", "obstacles", "objects", "objects_collide", "sensor"})
     if (!p.box2d && r.has(k))
       r.diag().error(r.keyMark(k), r.at(k), "is used with truth: box2d only (the robot as a Box2D body)");
   r.number("radius", p.radius, above(0));
@@ -606,6 +606,15 @@ void readRobot(MapReader& r, PlanarConfig& p) {
   std::map<std::string, int> names;
   readList(r, "walls", "walls", p.walls, [&](MapReader& w, WallConfig& c) { readWall(w, c, names); });
   readList(r, "obstacles", "obstacles", p.obstacles, [&](MapReader& o, ObstacleConfig& c) { readObstacle(o, c, names); });
+  std::map<std::string, int> object_names;
+  readList(r, "objects", "objects", p.objects, [&](MapReader& o, ObjectConfig& c) {
+    if (o.has("features"))
+      o.diag().error(o.keyMark("features"), o.at("features"),
+                     "robot objects carry no feature points (the robot's sensor sees the landmark poles)");
+    readObject(o, c, object_names);
+    c.feature_count = 0;
+  });
+  r.boolean("objects_collide", p.objects_collide);
   if (auto sn = r.section("sensor")) {
     PlanarConfig::Sensor& c = p.sensor.emplace();
     sn->number("min_range", c.min_range, above(0));
@@ -1027,10 +1036,13 @@ Scenario readScenario(Diagnostics& d, const YAML::Node& root, const std::string&
     if (readInteger(d, n, r->at("seed"), v, 0, std::numeric_limits<long long>::max())) s.seed = static_cast<std::uint64_t>(v);
   }
   CrossRefs refs;
-  // A planar robot scenario (`robot:`) has no camera and no Box2D world (yet).
+  // A planar robot scenario (`robot:`) has no camera and no world: section; its Box2D world is
+  // the robot's own (robot.walls, obstacles, objects).
   if (auto rb = r->section("robot")) {
     s.planar.emplace();
     readRobot(*rb, *s.planar);
+    // Both courses start at the origin (slam/planar: HuangCircleRun, BaileyLoopRun).
+    if (d.empty()) checkRobotGeometry(*rb, *s.planar, Eigen::Vector2d::Zero());
     for (const char* k : {"camera", "world", "sensor", "sensors"})
       if (r->has(k))
         d.error(r->keyMark(k), k,

@@ -5,6 +5,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "sim/physics_bodies.hpp"
 #include "slam/geometry/so3.hpp"
 
 namespace sim {
@@ -32,27 +33,6 @@ render::Solid footprintSolid(const Footprint& fp, const Eigen::Vector2d& p, doub
   return s;
 }
 
-// Box2D fixture for a footprint (Box2D copies the shape, so locals suffice).
-void attachFootprint(b2Body* body, const Footprint& fp, double density, double restitution) {
-  b2FixtureDef fd;
-  b2PolygonShape box;
-  b2CircleShape circle;
-  if (fp.shape == Footprint::Shape::Box) {
-    box.SetAsBox(static_cast<float>(0.5 * fp.size.x()), static_cast<float>(0.5 * fp.size.y()));
-    fd.shape = &box;
-  } else {
-    circle.m_radius = static_cast<float>(fp.radius);
-    fd.shape = &circle;
-  }
-  fd.density = static_cast<float>(density);
-  fd.friction = 0.0f;
-  fd.restitution = static_cast<float>(restitution);
-  fd.restitutionThreshold = restitution > 0.0 ? 0.0f : 1.0f;
-  body->CreateFixture(&fd);
-}
-
-double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
-
 }  // namespace
 
 slam::SE3 ObjectState::pose() const { return planarPose(p_w, yaw); }
@@ -77,10 +57,7 @@ Eigen::Vector3d sampleLateralSurface(const Footprint& fp, slam::Rng& rng) {
 
 struct World::Physics {
   b2World world{b2Vec2(0.0f, 0.0f)};  // top view: no gravity in the ground plane
-  std::vector<b2Body*> bodies;         // one per moving object
-  std::vector<double> heading;         // random-walk heading [rad]
-  std::vector<std::size_t> waypoint;   // waypoints: index of the current target
-  std::vector<slam::Rng> behaviour_rng;
+  std::unique_ptr<MovingObjects> objects;
   double dt = 0.0;
 };
 
@@ -91,53 +68,21 @@ World::World(const Scenario& scenario, std::uint64_t run) : scenario_(scenario),
 
   // Walls and obstacles: static Box2D bodies and solids for occlusion.
   for (const WallConfig& w : wc.walls) {
-    const Eigen::Vector2d d = w.to - w.from;
-    const Eigen::Vector2d mid = 0.5 * (w.from + w.to);
-    const double yaw = std::atan2(d.y(), d.x());
-    b2BodyDef bd;
-    bd.type = b2_staticBody;
-    bd.position.Set(static_cast<float>(mid.x()), static_cast<float>(mid.y()));
-    bd.angle = static_cast<float>(yaw);
-    b2Body* body = ph.world.CreateBody(&bd);
+    Eigen::Vector2d mid;
+    double yaw = 0.0;
+    addStaticWall(ph.world, w, &mid, &yaw);
     Footprint fp;
     fp.shape = Footprint::Shape::Box;
-    fp.size = Eigen::Vector2d(d.norm(), w.thickness);
+    fp.size = Eigen::Vector2d((w.to - w.from).norm(), w.thickness);
     fp.height = w.height;
-    attachFootprint(body, fp, 0.0, 0.0);
     static_solids_.push_back(footprintSolid(fp, mid, yaw, -1));
   }
   for (const ObstacleConfig& o : wc.obstacles) {
-    b2BodyDef bd;
-    bd.type = b2_staticBody;
-    bd.position.Set(static_cast<float>(o.position.x()), static_cast<float>(o.position.y()));
-    bd.angle = static_cast<float>(o.yaw);
-    attachFootprint(ph.world.CreateBody(&bd), o.footprint, 0.0, 0.0);
+    addStaticFootprint(ph.world, o.position, o.yaw, o.footprint);
     static_solids_.push_back(footprintSolid(o.footprint, o.position, o.yaw, -1));
   }
-
-  // Moving objects: dynamic bodies. Friction is zero (no gravity, nothing to rub on);
-  // `bounce` objects are perfectly elastic down to zero speed.
-  for (std::size_t i = 0; i < wc.objects.size(); ++i) {
-    const ObjectConfig& oc = wc.objects[i];
-    b2BodyDef bd;
-    bd.type = b2_dynamicBody;
-    bd.position.Set(static_cast<float>(oc.position.x()), static_cast<float>(oc.position.y()));
-    bd.angle = static_cast<float>(oc.yaw);
-    bd.fixedRotation = oc.fixed_rotation;
-    bd.allowSleep = false;
-    bd.linearDamping = 0.0f;
-    bd.angularDamping = 0.0f;
-    const BehaviourConfig& b = oc.behaviour;
-    if (b.type == BehaviourConfig::Type::Bounce ||
-        (b.type == BehaviourConfig::Type::ConstantVelocity && b.start_after <= 0.0))
-      bd.linearVelocity.Set(static_cast<float>(b.velocity.x()), static_cast<float>(b.velocity.y()));
-    b2Body* body = ph.world.CreateBody(&bd);
-    attachFootprint(body, oc.footprint, oc.density, b.type == BehaviourConfig::Type::Bounce ? 1.0 : 0.0);
-    ph.bodies.push_back(body);
-    ph.heading.push_back(oc.yaw);
-    ph.waypoint.push_back(0);
-    ph.behaviour_rng.emplace_back(scenario.seed, run, "behaviour/" + oc.name);
-  }
+  // Moving objects: dynamic bodies commanded by their behaviours (sim/physics_bodies.hpp).
+  ph.objects = std::make_unique<MovingObjects>(ph.world, wc.objects, scenario.seed, run);
 
   const std::uint64_t map_run = wc.fixed_map ? 0 : run;
   // Known-target points first (ids 0 .. n-1), then the point sets, one random stream each.
@@ -222,55 +167,7 @@ void World::advanceFrame() {
   Physics& ph = *physics_;
   const PhysicsConfig& pc = scenario_.world.physics;
   for (int step = 0; step < pc.substeps; ++step) {
-    for (std::size_t i = 0; i < ph.bodies.size(); ++i) {
-      b2Body* body = ph.bodies[i];
-      const BehaviourConfig& b = scenario_.world.objects[i].behaviour;
-      if (b.type != BehaviourConfig::Type::Bounce && time() + step * ph.dt < b.start_after) {
-        body->SetLinearVelocity(b2Vec2(0.0f, 0.0f));
-        continue;
-      }
-      switch (b.type) {
-        case BehaviourConfig::Type::ConstantVelocity:
-          // Commanded every step: contacts can stop the object but not turn it.
-          body->SetLinearVelocity(b2Vec2(static_cast<float>(b.velocity.x()), static_cast<float>(b.velocity.y())));
-          break;
-        case BehaviourConfig::Type::Waypoints: {
-          std::size_t& k = ph.waypoint[i];
-          if (k >= b.waypoints.size()) {
-            body->SetLinearVelocity(b2Vec2(0.0f, 0.0f));
-            break;
-          }
-          const b2Vec2 p = body->GetPosition();
-          Eigen::Vector2d d = b.waypoints[k] - Eigen::Vector2d(p.x, p.y);
-          // Reached when the next step would pass it.
-          if (d.norm() <= b.speed * ph.dt) {
-            k = k + 1;
-            if (k >= b.waypoints.size() && b.loop) k = 0;
-            if (k >= b.waypoints.size()) {
-              body->SetLinearVelocity(b2Vec2(0.0f, 0.0f));
-              break;
-            }
-            d = b.waypoints[k] - Eigen::Vector2d(p.x, p.y);
-          }
-          const Eigen::Vector2d v = d.norm() > 0.0 ? Eigen::Vector2d(b.speed * d.normalized()) : Eigen::Vector2d::Zero();
-          body->SetLinearVelocity(b2Vec2(static_cast<float>(v.x()), static_cast<float>(v.y())));
-          break;
-        }
-        case BehaviourConfig::Type::RandomWalk: {
-          // Heading diffuses as a Brownian motion; after a contact deflects the object the
-          // walk continues from the direction it actually moves in.
-          const b2Vec2 v = body->GetLinearVelocity();
-          const double speed_now = std::hypot(v.x, v.y);
-          if (speed_now > 0.2 * b.speed) ph.heading[i] = std::atan2(v.y, v.x);
-          ph.heading[i] = wrapAngle(ph.heading[i] + b.heading_noise * std::sqrt(ph.dt) * ph.behaviour_rng[i].normal());
-          body->SetLinearVelocity(b2Vec2(static_cast<float>(b.speed * std::cos(ph.heading[i])),
-                                         static_cast<float>(b.speed * std::sin(ph.heading[i]))));
-          break;
-        }
-        case BehaviourConfig::Type::Bounce:
-          break;  // free flight, elastic contacts
-      }
-    }
+    ph.objects->command(time() + step * ph.dt, ph.dt);
     ph.world.Step(static_cast<float>(ph.dt), pc.velocity_iterations, pc.position_iterations);
   }
   ++frame_;
@@ -279,15 +176,15 @@ void World::advanceFrame() {
 
 void World::readStates(bool first) {
   const double fps = scenario_.camera.frame_rate;
-  for (std::size_t i = 0; i < physics_->bodies.size(); ++i) {
-    const b2Body* body = physics_->bodies[i];
+  const MovingObjects& mo = *physics_->objects;
+  for (std::size_t i = 0; i < mo.size(); ++i) {
     ObjectState& s = objects_[i];
     const Eigen::Vector2d v_prev = s.v_w;
     const double w_prev = s.yaw_rate;
-    s.p_w = Eigen::Vector2d(body->GetPosition().x, body->GetPosition().y);
-    s.yaw = body->GetAngle();
-    s.v_w = Eigen::Vector2d(body->GetLinearVelocity().x, body->GetLinearVelocity().y);
-    s.yaw_rate = body->GetAngularVelocity();
+    s.p_w = mo.position(i);
+    s.yaw = mo.yaw(i);
+    s.v_w = mo.velocity(i);
+    s.yaw_rate = mo.yawRate(i);
     if (first) {
       s.a_w.setZero();
       s.yaw_acc = 0.0;

@@ -26,12 +26,14 @@ slam::RangeBearingScan scanOf(const std::vector<slam::RangeBearingObservation>& 
 
 // The Box2D body of `truth: box2d`, or null; with the sensor model, the landmarks as its poles.
 std::unique_ptr<PlanarRobotBody> makeBody(const PlanarConfig& pc, const slam::Vec3& start,
-                                          const std::vector<slam::Vec2>& landmarks) {
+                                          const std::vector<slam::Vec2>& landmarks, std::uint64_t seed,
+                                          std::uint64_t run) {
   if (!pc.box2d) return nullptr;
   PlanarRobotBodyOptions o;
   o.radius = pc.radius;
   o.substeps = pc.substeps;
-  auto body = std::make_unique<PlanarRobotBody>(start, pc.walls, pc.obstacles, o);
+  o.objects_collide = pc.objects_collide;
+  auto body = std::make_unique<PlanarRobotBody>(start, pc.walls, pc.obstacles, o, pc.objects, seed, run);
   if (pc.sensor) body->addPoles(landmarks, pc.sensor->pole_radius);
   return body;
 }
@@ -70,7 +72,11 @@ PlanarRun::PlanarRun(const Scenario& scenario, std::uint64_t run) {
     control_dt_ = c.dt;
     slam::HuangCircleRun sim(c, scenario.seed, run);
     landmarks_ = sim.landmarks();
-    std::unique_ptr<PlanarRobotBody> body = makeBody(pc, sim.truePose(), landmarks_);
+    std::unique_ptr<PlanarRobotBody> body = makeBody(pc, sim.truePose(), landmarks_, scenario.seed, run);
+    const auto keepObjects = [&] {
+      if (body && !pc.objects.empty()) object_states_.push_back(body->objectStates());
+    };
+    keepObjects();
     std::unique_ptr<SensorModel> sensor = pc.sensor ? std::make_unique<SensorModel>(pc, scenario.seed, run) : nullptr;
     std::vector<std::vector<slam::RangeBearing>> model_scans;
     if (sensor) model_scans.push_back(sensor->scan(sim.truePose(), landmarks_, body.get()));
@@ -88,8 +94,9 @@ PlanarRun::PlanarRun(const Scenario& scenario, std::uint64_t run) {
       poses_.push_back(sim.truePose());
       obs.push_back(sim.observe());
       if (sensor) model_scans.push_back(sensor->scan(sim.truePose(), landmarks_, body.get()));
+      keepObjects();
     }
-    if (body) collision_steps_ = body->collisionSteps();
+    if (body) collision_steps_ = body->collisionSteps(), object_collision_steps_ = body->objectCollisionSteps();
     for (int k = 0; k < frames; ++k) {
       FrameData& f = frames_[static_cast<std::size_t>(k)];
       f.t = k * c.dt;
@@ -112,7 +119,11 @@ PlanarRun::PlanarRun(const Scenario& scenario, std::uint64_t run) {
     control_dt_ = c.dt;
     slam::BaileyLoopRun sim(c, scenario.seed, run);
     landmarks_ = sim.landmarks();
-    std::unique_ptr<PlanarRobotBody> body = makeBody(pc, sim.truePose(), landmarks_);
+    std::unique_ptr<PlanarRobotBody> body = makeBody(pc, sim.truePose(), landmarks_, scenario.seed, run);
+    const auto keepObjects = [&] {
+      if (body && !pc.objects.empty()) object_states_.push_back(body->objectStates());
+    };
+    keepObjects();
     std::unique_ptr<SensorModel> sensor = pc.sensor ? std::make_unique<SensorModel>(pc, scenario.seed, run) : nullptr;
     std::vector<std::vector<slam::RangeBearing>> model_scans;
     if (sensor) model_scans.push_back(sensor->scan(sim.truePose(), landmarks_, body.get()));
@@ -134,9 +145,10 @@ PlanarRun::PlanarRun(const Scenario& scenario, std::uint64_t run) {
       if (sim.observationDue()) {
         obs.push_back(sim.observe());
         if (sensor) model_scans.push_back(sensor->scan(sim.truePose(), landmarks_, body.get()));
+        keepObjects();
       }
     }
-    if (body) collision_steps_ = body->collisionSteps();
+    if (body) collision_steps_ = body->collisionSteps(), object_collision_steps_ = body->objectCollisionSteps();
     for (int k = 0; k < frames; ++k) {
       FrameData& f = frames_[static_cast<std::size_t>(k)];
       f.step = k * c.observe_every;

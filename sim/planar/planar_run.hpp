@@ -11,6 +11,7 @@
 
 #include "sim/run_source.hpp"
 #include "sim/scenario.hpp"
+#include "sim/world.hpp"
 #include "slam/planar/planar_motion.hpp"
 
 namespace sim {
@@ -37,8 +38,14 @@ class PlanarRun : public RunSource {
   /// The true pose [x, y, phi] at time t of a control step (nearest step); false outside the run.
   bool truePoseAt(double t, slam::Vec3* pose) const;
   const std::vector<slam::Vec2>& landmarks() const { return landmarks_; }
-  /// truth: box2d: the control steps in which the robot touched a wall or an obstacle.
+  /// truth: box2d: the control steps in which the robot touched something (a wall, an
+  /// obstacle, a pole or a moving object), and those in which it touched a moving object.
   int collisionSteps() const { return collision_steps_; }
+  int objectCollisionSteps() const { return object_collision_steps_; }
+  /// robot.objects: their planar states at every frame (scan), frame by frame (a_w and yaw_acc
+  /// zero); empty without objects.
+  const std::vector<std::vector<ObjectState>>& objectStates() const { return object_states_; }
+  double frameTimeOf(int frame) const { return frames_[static_cast<std::size_t>(frame)].t; }
 
  private:
   struct FrameData {
@@ -55,6 +62,8 @@ class PlanarRun : public RunSource {
   slam::Frame no_frame_;
   int next_ = 0;
   int collision_steps_ = 0;
+  int object_collision_steps_ = 0;
+  std::vector<std::vector<ObjectState>> object_states_;
 };
 
 }  // namespace sim

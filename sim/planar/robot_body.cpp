@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sim/physics_bodies.hpp"
 #include "slam/planar/bicycle_motion.hpp"
 
 namespace sim {
@@ -20,46 +21,18 @@ struct PlanarRobotBody::Physics {
   // integrated here; in a substep with a contact the position is Box2D's.
   Eigen::Vector2d p = Eigen::Vector2d::Zero();
   double phi = 0.0;
+  std::unique_ptr<MovingObjects> objects;  // robot.objects, after the robot in Box2D's body list
 };
 
-namespace {
-
-void addStatic(b2World& world, const Eigen::Vector2d& p, double yaw, const Footprint& fp) {
-  b2BodyDef bd;
-  bd.type = b2_staticBody;
-  bd.position.Set(static_cast<float>(p.x()), static_cast<float>(p.y()));
-  bd.angle = static_cast<float>(yaw);
-  b2Body* b = world.CreateBody(&bd);
-  b2FixtureDef fd;
-  b2PolygonShape box;
-  b2CircleShape circle;
-  if (fp.shape == Footprint::Shape::Box) {
-    box.SetAsBox(static_cast<float>(0.5 * fp.size.x()), static_cast<float>(0.5 * fp.size.y()));
-    fd.shape = &box;
-  } else {
-    circle.m_radius = static_cast<float>(fp.radius);
-    fd.shape = &circle;
-  }
-  fd.friction = 0.0f;
-  b->CreateFixture(&fd);
-}
-
-}  // namespace
-
 PlanarRobotBody::PlanarRobotBody(const slam::Vec3& start, const std::vector<WallConfig>& walls,
-                                 const std::vector<ObstacleConfig>& obstacles, const PlanarRobotBodyOptions& options)
+                                 const std::vector<ObstacleConfig>& obstacles, const PlanarRobotBodyOptions& options,
+                                 const std::vector<ObjectConfig>& objects, std::uint64_t seed, std::uint64_t run)
     : physics_(new Physics), options_(options) {
   if (!(options.radius > 0.0)) throw std::invalid_argument("PlanarRobotBodyOptions.radius: expected > 0 m");
   if (options.substeps < 1) throw std::invalid_argument("PlanarRobotBodyOptions.substeps: expected >= 1");
   if (!(options.density > 0.0)) throw std::invalid_argument("PlanarRobotBodyOptions.density: expected > 0");
-  for (const WallConfig& w : walls) {
-    const Eigen::Vector2d d = w.to - w.from;
-    Footprint fp;
-    fp.shape = Footprint::Shape::Box;
-    fp.size = Eigen::Vector2d(d.norm(), w.thickness);
-    addStatic(physics_->world, 0.5 * (w.from + w.to), std::atan2(d.y(), d.x()), fp);
-  }
-  for (const ObstacleConfig& o : obstacles) addStatic(physics_->world, o.position, o.yaw, o.footprint);
+  for (const WallConfig& w : walls) addStaticWall(physics_->world, w);
+  for (const ObstacleConfig& o : obstacles) addStaticFootprint(physics_->world, o.position, o.yaw, o.footprint);
   b2BodyDef bd;
   bd.type = b2_dynamicBody;
   bd.position.Set(static_cast<float>(start(0)), static_cast<float>(start(1)));
@@ -76,7 +49,12 @@ PlanarRobotBody::PlanarRobotBody(const slam::Vec3& start, const std::vector<Wall
   fd.shape = &disc;
   fd.density = static_cast<float>(options.density);
   fd.friction = 0.0f;
+  // Collision categories: 1 the static solids and poles, 2 the robot, 4 the moving objects.
+  constexpr std::uint16_t kRobot = 0x0002, kObjects = 0x0004;
+  fd.filter.categoryBits = kRobot;
+  if (!options.objects_collide) fd.filter.maskBits = static_cast<std::uint16_t>(0xFFFF & ~kObjects);
   physics_->body->CreateFixture(&fd);
+  physics_->objects = std::make_unique<MovingObjects>(physics_->world, objects, seed, run, kObjects);
 }
 
 PlanarRobotBody::~PlanarRobotBody() = default;
@@ -92,13 +70,17 @@ void PlanarRobotBody::drive(const slam::Vec3& d, double dt) {
   const Eigen::Vector2d chord = slam::rotation2(ph.phi) * d.head<2>();
   const Eigen::Vector2d p0 = ph.p;
   const double phi0 = ph.phi;
-  bool touched = false, blocked = false;
+  bool touched = false, blocked = false, touched_object = false;
   for (int i = 0; i < n; ++i) {
+    ph.objects->command(time_ + i * h, h);
     b->SetLinearVelocity(b2Vec2(static_cast<float>(chord.x() / dt), static_cast<float>(chord.y() / dt)));
     ph.world.Step(static_cast<float>(h), 8, 3);
     bool contact = false;
     for (const b2ContactEdge* c = b->GetContactList(); c; c = c->next)
-      if (c->contact->IsTouching()) contact = true;
+      if (c->contact->IsTouching()) {
+        contact = true;
+        if (c->other->GetType() == b2_dynamicBody) touched_object = true;
+      }
     // A contact, or Box2D's time of impact holding the body back before a contact forms: its
     // position off the free path by more than its single precision could make it (1 mm).
     const b2Vec2 q = b->GetPosition();
@@ -116,6 +98,22 @@ void PlanarRobotBody::drive(const slam::Vec3& d, double dt) {
   }
   b->SetLinearVelocity(b2Vec2(0.0f, 0.0f));
   if (touched) ++collision_steps_;
+  if (touched_object) ++object_collision_steps_;
+  // Time as steps x dt, not a running sum (whose rounding would move a start_after by a step).
+  ++steps_;
+  time_ = steps_ * dt;
+}
+
+std::vector<ObjectState> PlanarRobotBody::objectStates() const {
+  const MovingObjects& mo = *physics_->objects;
+  std::vector<ObjectState> s(mo.size());
+  for (std::size_t i = 0; i < mo.size(); ++i) {
+    s[i].p_w = mo.position(i);
+    s[i].yaw = mo.yaw(i);
+    s[i].v_w = mo.velocity(i);
+    s[i].yaw_rate = mo.yawRate(i);
+  }
+  return s;
 }
 
 void PlanarRobotBody::driveUnicycle(double v, double w, double dt) { drive(slam::unicycleIncrement(v, w, dt), dt); }

@@ -7,12 +7,15 @@
 // with nothing in the way each step ends at the motion model's pose (to rounding), and from a
 // substep where it touches a wall or an obstacle on its position is Box2D's (it stops, or slides).
 // The disc has a fixed rotation: frictionless contacts give it no torque, and the heading is
-// the integral of the controls. docs/planar-slam.md, section 15.5.
+// the integral of the controls. The scenario's moving objects (robot.objects) share the robot's
+// Box2D world, commanded by the same behaviours as the camera scenarios' (sim/physics_bodies.hpp):
+// they collide with the robot and occlude its returns. docs/planar-slam.md, section 15.5.
 
 #include <memory>
 #include <vector>
 
 #include "sim/scenario.hpp"
+#include "sim/world.hpp"
 #include "slam/planar/planar_motion.hpp"
 
 namespace sim {
@@ -21,13 +24,18 @@ struct PlanarRobotBodyOptions {
   double radius = 0.3;   ///< footprint radius [m]; typical 0.2-1
   int substeps = 8;      ///< Box2D steps per control step, >= 1
   double density = 50.0; ///< [kg/m^2]
+  /// false: the moving objects pass through the robot (they still block its rays and meet
+  /// walls, obstacles, poles and each other); an experiment's control, not a physical case.
+  bool objects_collide = true;
 };
 
 class PlanarRobotBody {
  public:
-  /// start: the initial pose [x, y, heading] [m, m, rad]. Throws std::invalid_argument on bad options.
+  /// start: the initial pose [x, y, heading] [m, m, rad]; `objects` move by their behaviours from
+  /// t = 0, their random streams those of (seed, run). Throws std::invalid_argument on bad options.
   PlanarRobotBody(const slam::Vec3& start, const std::vector<WallConfig>& walls,
-                  const std::vector<ObstacleConfig>& obstacles, const PlanarRobotBodyOptions& options = {});
+                  const std::vector<ObstacleConfig>& obstacles, const PlanarRobotBodyOptions& options = {},
+                  const std::vector<ObjectConfig>& objects = {}, std::uint64_t seed = 1, std::uint64_t run = 0);
   ~PlanarRobotBody();
   PlanarRobotBody(const PlanarRobotBody&) = delete;
   PlanarRobotBody& operator=(const PlanarRobotBody&) = delete;
@@ -46,8 +54,14 @@ class PlanarRobotBody {
   /// True when the segment from `from` to pole `pole`'s centre meets a wall, an obstacle or
   /// another pole before it reaches that pole (Box2D ray cast); the robot's own disc is ignored.
   bool occluded(const slam::Vec2& from, int pole) const;
-  /// Control steps in which the body touched a wall or an obstacle.
+  /// Control steps in which the body touched a wall, an obstacle, a pole or a moving object.
   int collisionSteps() const { return collision_steps_; }
+  /// Of those, the steps in which it touched a moving object.
+  int objectCollisionSteps() const { return object_collision_steps_; }
+  /// Time of the body's world [s]: control steps driven x their dt (a constant dt assumed).
+  double time() const { return time_; }
+  /// The moving objects' planar states now (a_w and yaw_acc are left zero).
+  std::vector<ObjectState> objectStates() const;
 
  private:
   struct Physics;
@@ -55,6 +69,9 @@ class PlanarRobotBody {
   std::unique_ptr<Physics> physics_;
   PlanarRobotBodyOptions options_;
   int collision_steps_ = 0;
+  int object_collision_steps_ = 0;
+  double time_ = 0.0;
+  long steps_ = 0;
 };
 
 }  // namespace sim

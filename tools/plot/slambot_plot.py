@@ -314,6 +314,12 @@ def load_run(folder):
     if os.path.isfile(trackers_path):
         tr = read_csv(trackers_path, TRACKER_COLUMNS, empty_is_nan=True)
         run["trackers"] = {k: np.array(v) for k, v in tr.items()}
+    # Moving objects' truth (a planar robot's robot.objects: `slambot run --out` writes it).
+    objects_path = os.path.join(folder, "truth_objects.csv")
+    run["objects"] = None
+    if os.path.isfile(objects_path):
+        ob = read_csv(objects_path, ["frame", "object", "x", "y"])
+        run["objects"] = {k: np.array(v) for k, v in ob.items()}
     cls_path = os.path.join(folder, "classification.csv")
     run["classification"] = None
     if os.path.isfile(cls_path):
@@ -688,6 +694,10 @@ def plot_top_view(run, plt):
     if T is not None and T["id"].size:
         xs.append(T["true_x"])
         ys.append(T["true_y"])
+    O = run.get("objects")
+    if O is not None and O["object"].size:
+        xs.append(O["x"])
+        ys.append(O["y"])
     xs, ys = np.concatenate(xs), np.concatenate(ys)
     xs, ys = xs[np.isfinite(xs)], ys[np.isfinite(ys)]
     x0, x1, y0, y1 = xs.min(), xs.max(), ys.min(), ys.max()
@@ -709,6 +719,14 @@ def plot_top_view(run, plt):
         ax.plot(L["x"][sel], L["y"][sel], marker, color=color, ms=5, alpha=alpha, ls="none",
                 label="%s (%d)" % (label, np.count_nonzero(sel)))
     _draw_world(ax, run.get("world"))
+    if O is not None and O["object"].size:
+        # The true paths of the moving objects (truth_objects.csv), one colour each, the end marked.
+        cmap = plt.get_cmap("tab10")
+        for i in np.unique(O["object"]).astype(int):
+            sel = O["object"] == i
+            ax.plot(O["x"][sel], O["y"][sel], color=cmap((i + 3) % 10), lw=1.0, alpha=0.8,
+                    label="moving object %d, true path" % i)
+            ax.plot(O["x"][sel][-1:], O["y"][sel][-1:], "D", color=cmap((i + 3) % 10), ms=5)
     tsel = np.isfinite(L["true_x"]) & np.isfinite(L["true_y"])
     ax.plot(L["true_x"][tsel], L["true_y"][tsel], "x", color="gray", ms=5, ls="none",
             label="true feature position")
