@@ -55,6 +55,41 @@ nlohmann::json statsJson(const std::vector<double>& v) {
 
 }  // namespace
 
+namespace {
+
+// A ratio, null when its denominator is 0.
+nlohmann::json ratio(double num, double den) { return den > 0 ? nlohmann::json(num / den) : nlohmann::json(nullptr); }
+
+nlohmann::json maskSummary(const SensorConfig& s, const MaskRunStats& m) {
+  const char* cue = s.moving_cue == SensorConfig::MovingCue::Mask ? "mask"
+                    : s.moving_cue == SensorConfig::MovingCue::Both ? "both" : "geometric (mask scored, not used)";
+  const slam::detection::MovingObjectMaskOptions& o = s.moving_mask;
+  const double tp = m.pixel_tp, fp = m.pixel_fp, fn = m.pixel_fn;
+  const double ttp = m.track_tp, tfp = m.track_fp, tfn = m.track_fn;
+  return {{"cue", cue},
+          {"labelling", slam::detection::labellingName(o.labelling)},
+          {"smoothness", o.mrf.smoothness},
+          {"compensation", slam::detection::compensationName(o.compensation)},
+          {"pose", s.mask_true_camera ? "true_camera" : "estimate"},
+          {"new_reference_deg", o.new_reference_deg},
+          {"new_reference_m", o.new_reference_m},
+          {"dilate_px", o.dilate_px},
+          {"min_area_px", o.min_area_px},
+          {"blur_px", o.blur_px},
+          {"frames", s.mask_frames},
+          {"new_references", m.new_references},
+          {"registration_rms_mean", ratio(m.registration_rms_sum, m.registration_frames)},
+          {"pixels", {{"from_frame", s.mask_score_from_frame}, {"frames", m.frames_scored}, {"tp", m.pixel_tp},
+                      {"fp", m.pixel_fp}, {"fn", m.pixel_fn}, {"precision", ratio(tp, tp + fp)},
+                      {"recall", ratio(tp, tp + fn)}, {"f", ratio(2 * tp, 2 * tp + fp + fn)}}},
+          {"tracks", {{"tp", m.track_tp}, {"fp", m.track_fp}, {"fn", m.track_fn}, {"tn", m.track_tn},
+                      {"precision", ratio(ttp, ttp + tfp)}, {"recall", ratio(ttp, ttp + tfn)}}},
+          {"held_mapped_measurements", m.held_mapped},
+          {"withheld_tracks", m.withheld_new}};
+}
+
+}  // namespace
+
 nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
   nlohmann::json j;
   j["scenario"] = scenario.name;
@@ -261,7 +296,10 @@ nlohmann::json runSummary(const Scenario& scenario, const RunResult& r) {
                               {"max_features", fo.max_features}};
     if (fo.detector != slam::Detector::kShiTomasi)  // the default is not written, so older outputs stay as they were
       j["image"]["frontend"]["detector"] = fo.detector == slam::Detector::kFast ? "fast" : "orb";
+    if (r.camera_estimated)
+      j["image"]["ever_mapped"] = {{"tracks", r.image_ever_mapped}, {"on_moving_objects", r.image_ever_mapped_moving}};
   }
+  if (r.mask) j["moving_mask"] = maskSummary(scenario.sensor, *r.mask);
   if (r.classified) {
     const slam::ClassifierOptions& co = scenario.estimator.monoslambot.classifier;
     j["classification"] = {

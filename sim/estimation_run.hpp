@@ -63,6 +63,20 @@ struct LocalMapsResult {
   double global_seconds = 0.0;               ///< time in the global level [s]; not deterministic
 };
 
+/// The moving-object mask of an image-mode run against the renderer's id buffer
+/// (changedetection.net counts over the scored frames) and against the tracks' truth.
+struct MaskRunStats {
+  long pixel_tp = 0, pixel_fp = 0, pixel_fn = 0;  ///< foreground pixels on / off moving objects, missed object pixels
+  int frames_scored = 0;
+  int new_references = 0;            ///< reference views started (the first frame's included)
+  double registration_rms_sum = 0;   ///< sum over frames with a registration of its RMS [grey levels]
+  int registration_frames = 0;
+  /// Tracks with truth: called moving by the mask (slam::ActiveSearchEstimator::maskedIds) or
+  /// not, against lying on a moving object or not.
+  int track_tp = 0, track_fp = 0, track_fn = 0, track_tn = 0;
+  long held_mapped = 0, withheld_new = 0;  ///< slam::MaskGateCounts
+};
+
 struct RunResult {
   std::uint64_t run = 0;
   std::string estimator;         ///< what ran (slam::Estimator::name)
@@ -105,6 +119,11 @@ struct RunResult {
   std::vector<ImageMeasurementRecord> image_measurements;  ///< every front-end measurement
   std::vector<ImageTrackRecord> image_tracks;              ///< every track, by id
   double render_seconds = 0.0, frontend_seconds = 0.0;     ///< image mode [s]; not deterministic
+  /// Image mode: distinct front-end tracks that were in the map at the end of some frame, and
+  /// how many of them lie on a moving object (by their truth).
+  int image_ever_mapped = 0, image_ever_mapped_moving = 0;
+  /// Image mode with sensor.moving_mask (or a mask cue): what the mask did and how it scores.
+  std::optional<MaskRunStats> mask;
 };
 
 struct RunOptions {

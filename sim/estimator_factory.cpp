@@ -320,6 +320,14 @@ EstimatorSetup makeEstimator(const Scenario& scenario, const TruthSource& truth,
     fo.default_search_radius_px = scenario.sensor.search_radius;
     slam::ActiveSearchOptions ao;
     ao.search_radius_px = scenario.sensor.search_radius;
+    if (scenario.sensor.movingMaskOn()) {
+      ao.mask = scenario.sensor.moving_mask;
+      ao.mask_gates = scenario.sensor.moving_cue != SensorConfig::MovingCue::Geometric;
+      ao.mask_frames = scenario.sensor.mask_frames;
+      if (scenario.sensor.mask_true_camera) setup.truth_hooks.push_back("mask_true_camera");
+      if (ao.mask->compensation == slam::detection::Compensation::kDepth)
+        setup.truth_hooks.push_back("mask_rendered_depth");
+    }
     auto stage = std::make_unique<slam::ActiveSearchEstimator>(scenario.camera.intrinsics, fo, ao,
                                                                std::move(setup.estimator));
     setup.image_stage = stage.get();

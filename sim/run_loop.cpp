@@ -2,6 +2,8 @@
 // frame by frame. It holds a slam::Estimator and never knows which one; the factory
 // (sim/estimator_factory.cpp) decides, and the scorer (sim/scoring/scorer.cpp) compares.
 #include <algorithm>
+#include <cmath>
+#include <set>
 #include <stdexcept>
 
 #include "sim/estimation_run.hpp"
@@ -21,6 +23,26 @@ void countEvent(const slam::SensorEvent& e, bool used, std::vector<SensorUse>* u
   if (it == uses->end()) it = uses->insert(uses->end(), SensorUse{e.sensor, kind, 0, 0});
   ++it->events;
   it->used += used ? 1 : 0;
+}
+
+// The mask of this frame against the id buffer (pixels of moving objects), and its report.
+void scoreMask(const slam::detection::MovingObjectMask& mask, const render::RenderedImage& img, bool scored,
+               MaskRunStats* st) {
+  const slam::detection::MaskFrameReport& rep = mask.report();
+  st->new_references += rep.new_reference ? 1 : 0;
+  if (!scored) return;
+  if (std::isfinite(rep.registration_rms)) {
+    st->registration_rms_sum += rep.registration_rms;
+    ++st->registration_frames;
+  }
+  ++st->frames_scored;
+  const std::vector<std::uint8_t>& fg = mask.labels().labels;
+  for (std::size_t p = 0; p < img.id.size() && p < fg.size(); ++p) {
+    const bool object = render::surfaceObject(img.id[p]) >= 0;
+    st->pixel_tp += fg[p] && object;
+    st->pixel_fp += fg[p] && !object;
+    st->pixel_fn += !fg[p] && object;
+  }
 }
 
 }  // namespace
@@ -52,6 +74,8 @@ RunResult runFromSource(const Scenario& scenario, RunSource& source, const RunOp
   r.classified = est.classifies();
   ImageSensor* image = source.imageSensor();
   r.image = image != nullptr;
+  if (setup.image_stage && setup.image_stage->mask()) r.mask = MaskRunStats{};
+  std::set<int> ever_mapped;  // image mode: front-end tracks that were in the map
   Scorer scorer(source, options.watch_feature);
   if (options.record_trackers && est.tracksMovingFeatures()) {
     r.trackers_recorded = true;
@@ -82,7 +106,12 @@ RunResult runFromSource(const Scenario& scenario, RunSource& source, const RunOp
       }
       if (setup.image_stage) {
         input = &setup.image_stage->lastFrame();
-        image->recordTruth(*source.world(), index, source.camera().T_wc, input->features);
+        image->recordTruth(*source.world(), index, source.camera().T_wc, setup.image_stage->lastTracked());
+        if (const slam::detection::MovingObjectMask* mask = setup.image_stage->mask())
+          scoreMask(*mask, image->image(), index >= scenario.sensor.mask_score_from_frame, &*r.mask);
+        if (!est.health().diverged)
+          for (const slam::LandmarkEstimate& l : est.landmarks())
+            if (l.id >= kImageFeatureIdBase) ever_mapped.insert(l.id);
         for (const ImageMeasurementTruth& mt : image->truth()) r.image_measurements.push_back({index, mt});
         if (options.on_image_frame) {
           ImageFrameView v;
@@ -147,6 +176,21 @@ RunResult runFromSource(const Scenario& scenario, RunSource& source, const RunOp
     for (const auto& [id, t] : image->tracks()) r.image_tracks.push_back({id, t});
     r.render_seconds = image->renderSeconds();
     r.frontend_seconds = setup.image_stage->frontEndSeconds();
+    for (const int id : ever_mapped) {
+      const ImageTrackTruth* t = image->track(id);
+      ++r.image_ever_mapped;
+      r.image_ever_mapped_moving += t && t->known && t->object >= 0 ? 1 : 0;
+    }
+    if (r.mask) {
+      const std::set<int>& masked = setup.image_stage->maskedIds();
+      for (const auto& [id, t] : image->tracks()) {
+        if (!t.known) continue;
+        const bool called = masked.count(id) > 0, moving = t.object >= 0;
+        (called ? (moving ? r.mask->track_tp : r.mask->track_fp) : (moving ? r.mask->track_fn : r.mask->track_tn)) += 1;
+      }
+      r.mask->held_mapped = setup.image_stage->maskCounts().held_mapped;
+      r.mask->withheld_new = setup.image_stage->maskCounts().withheld_new;
+    }
   }
   return r;
 }

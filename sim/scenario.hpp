@@ -12,6 +12,7 @@
 
 #include "slam/bot/tracker_bank.hpp"
 #include "slam/classify/feature_classifier.hpp"
+#include "slam/detection/moving_object_mask.hpp"
 #include "slam/frontend/feature_frontend.hpp"
 #include "slam/geometry/pinhole.hpp"
 #include "slam/localmaps/local_maps_options.hpp"
@@ -196,6 +197,25 @@ struct SensorConfig {
   /// camera rotation [px].
   double search_radius = 12.0;
   double texels_per_m = 64.0;   ///< image mode: texel density of the procedural textures [1/m]
+  /// Image mode: which cue keeps moving features out of the map (docs/detection.md, section
+  /// 6). `geometric`: the estimator's own (MONOSLAMBOT's classifier; none for `monoslam`), as
+  /// before; `mask`: the moving-object mask alone (estimator `monoslam`); `both`: the mask in
+  /// front of MONOSLAMBOT's classifier.
+  enum class MovingCue { Geometric, Mask, Both };
+  MovingCue moving_cue = MovingCue::Geometric;
+  /// Image mode: the moving-object mask's settings (YAML sensor.moving_mask). Computed when
+  /// moving_cue is not `geometric`, or with `geometric` when the section is given (then scored
+  /// but not used).
+  bool moving_mask_given = false;
+  slam::detection::MovingObjectMaskOptions moving_mask;
+  /// The pose the mask's motion compensation uses: the estimator's (false) or the true camera
+  /// (true, YAML moving_mask.pose: true_camera; a truth hook named "mask_true_camera").
+  bool mask_true_camera = false;
+  /// First frame whose mask is scored against the id buffer (the model learns before it).
+  int mask_score_from_frame = 30;
+  /// Consecutive frames inside the mask before a track is called moving (slam::ActiveSearchOptions::mask_frames).
+  int mask_frames = 3;
+  bool movingMaskOn() const { return type == Type::Image && (moving_cue != MovingCue::Geometric || moving_mask_given); }
   double margin = 0.0;          ///< pixels inside the image border that count as outside [px]
   double min_depth = 0.1;       ///< [m]
   double max_depth = 50.0;      ///< [m]

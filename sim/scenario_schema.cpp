@@ -394,9 +394,15 @@ void readSensor(MapReader& r, SensorConfig& s) {
   r.number("dropout", s.dropout, closed(0, 1));
   r.number("outlier_rate", s.outlier_rate, closed(0, 1));
   r.number("outlier_radius_px", s.outlier_radius, atLeast(0));
-  if (r.has("frontend") || r.has("search_radius_px") || r.has("texels_per_m")) {
+  if (r.has("frontend") || r.has("search_radius_px") || r.has("texels_per_m") || r.has("moving_cue") ||
+      r.has("moving_mask")) {
     if (s.type != T::Image) {
-      const std::string key = r.has("frontend") ? "frontend" : r.has("search_radius_px") ? "search_radius_px" : "texels_per_m";
+      std::string key = "texels_per_m";
+      for (const char* k : {"frontend", "search_radius_px", "moving_cue", "moving_mask"})
+        if (r.has(k)) {
+          key = k;
+          break;
+        }
       r.diag().error(r.keyMark(key), r.at(key), "is for sensor type 'image' only (type is 'projection')");
     }
   }
@@ -412,6 +418,27 @@ void readSensor(MapReader& r, SensorConfig& s) {
   }
   r.number("search_radius_px", s.search_radius, above(0));
   r.number("texels_per_m", s.texels_per_m, above(0));
+  using C = SensorConfig::MovingCue;
+  r.choice<C>("moving_cue", s.moving_cue, {{"geometric", C::Geometric}, {"mask", C::Mask}, {"both", C::Both}});
+  if (auto m = r.section("moving_mask")) {
+    s.moving_mask_given = true;
+    slam::detection::MovingObjectMaskOptions& o = s.moving_mask;
+    using L = slam::detection::Labelling;
+    m->choice<L>("labelling", o.labelling, {{"gmm", L::kGmm}, {"icm", L::kIcm}, {"graphcut", L::kGraphCut}});
+    m->number("smoothness", o.mrf.smoothness, atLeast(0));
+    using P = slam::detection::Compensation;
+    m->choice<P>("compensation", o.compensation, {{"none", P::kNone}, {"rotation", P::kRotation}, {"ground", P::kGround},
+                                                          {"depth", P::kDepth}});
+    m->choice<bool>("pose", s.mask_true_camera, {{"estimate", false}, {"true_camera", true}});
+    m->number("new_reference_deg", o.new_reference_deg, above(0));
+    m->number("new_reference_m", o.new_reference_m, above(0));
+    m->integer("dilate_px", o.dilate_px, 0, Need::Optional, kMaxPatchPx);
+    m->integer("score_from_frame", s.mask_score_from_frame, 0);
+    m->integer("frames", s.mask_frames, 1, Need::Optional, kMaxSmallCount);
+    m->integer("min_area_px", o.min_area_px, 0);
+    m->integer("blur_px", o.blur_px, 0, Need::Optional, kMaxPatchPx);
+    m->finish();
+  }
   if (auto f = r.section("frontend")) {
     slam::FrontEndOptions& o = s.frontend;
     using M = slam::SearchMethod;
@@ -1107,6 +1134,18 @@ Scenario readScenario(Diagnostics& d, const YAML::Node& root, const std::string&
     d.error(r->get("sensor").Mark(), "sensor.type",
             "'image' needs an estimator with SLAM ('monoslam', 'monoslambot' or 'oracle'); 'bot' runs on the known "
             "camera with the projection sensor's ids");
+  if (s.sensor.type == SensorConfig::Type::Image && s.sensor.moving_cue != SensorConfig::MovingCue::Geometric) {
+    using ET = EstimatorConfig::Type;
+    const bool both = s.sensor.moving_cue == SensorConfig::MovingCue::Both;
+    const ET want = both ? ET::MonoSlamBot : ET::MonoSlam;
+    if (s.estimator.type != want || s.estimator.local_maps)
+      d.error(r->section("sensor")->get("moving_cue").Mark(), "sensor.moving_cue",
+              both ? std::string("'both' puts the mask in front of MONOSLAMBOT's classifier: it needs estimator.type "
+                                 "'monoslambot', got '") + estimatorTypeName(s.estimator.type) + "'"
+                   : std::string("'mask' is the mask alone in front of MonoSLAM: it needs estimator.type 'monoslam' "
+                                 "in one map (for the mask with the classifier, 'both'), got '") +
+                         estimatorTypeName(s.estimator.type) + (s.estimator.local_maps ? "' with local_maps" : "'"));
+  }
   r->finish();
   checkCrossRefs(d, s.world, refs);
   if (d.empty())

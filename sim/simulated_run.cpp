@@ -6,6 +6,9 @@ namespace sim {
 
 SimulatedRun::SimulatedRun(const Scenario& scenario, std::uint64_t run) : sim_(scenario, run) {
   ids_ = featureIdsOf(sim_.world());
+  scenario_mask_true_camera_ = scenario.sensor.movingMaskOn() && scenario.sensor.mask_true_camera;
+  scenario_mask_depth_ =
+      scenario.sensor.movingMaskOn() && scenario.sensor.moving_mask.compensation == slam::detection::Compensation::kDepth;
   if (scenario.sensor.type == SensorConfig::Type::Image) image_ = std::make_unique<ImageSensor>(scenario, sim_.world());
 }
 
@@ -29,6 +32,8 @@ const std::vector<slam::SensorEvent>& SimulatedRun::next() {
     im.t = frame_->t;
     im.image = &image_->render(sim_.world(), frame_->camera.T_wc);
     im.fiducials = &fiducials_;
+    if (scenario_mask_true_camera_) im.mask_pose = &frame_->camera.T_wc;
+    if (scenario_mask_depth_) im.mask_depth = &image_->image().depth_m;
     events_.push_back(slam::SensorEvent{frame_->t, camera, im});
   } else {
     events_.push_back(slam::SensorEvent{frame_->t, camera, frame_->measurements});

@@ -41,6 +41,8 @@ class SimulatedRun : public RunSource {
   const SimFrame* frame_ = nullptr;
   std::vector<slam::SensorEvent> events_;
   std::vector<slam::FeatureMeasurement> fiducials_;
+  bool scenario_mask_true_camera_ = false;  // the mask compensates with the true camera pose
+  bool scenario_mask_depth_ = false;        // ... through the rendered depth
 };
 
 }  // namespace sim

@@ -10,6 +10,8 @@
 #include <type_traits>
 #include <utility>
 
+#include "slam/detection/motion_compensation.hpp"
+
 namespace slam::detection {
 
 BackgroundGmm::BackgroundGmm(const GmmOptions& options) : options_(options) {
@@ -35,27 +37,29 @@ void BackgroundGmm::reset(const ImageU8& image) {
 
 long BackgroundGmm::warp(const Eigen::Matrix3d& H_new_old) {
   if (frames_ == 0) return 0;
-  const Eigen::Matrix3d H_old_new = H_new_old.inverse();
+  return warp(homographyMap(width_, height_, H_new_old.inverse()));
+}
+
+long BackgroundGmm::warp(const std::vector<Eigen::Vector2d>& source) {
+  if (frames_ == 0) return 0;
+  assert(source.size() == static_cast<std::size_t>(width_) * height_);
   const int K = options_.max_modes, C = channels_;
   std::vector<float> weight(weight_.size(), 0.0f), variance(variance_.size(), 0.0f), mean(mean_.size(), 0.0f);
   std::vector<std::uint8_t> used(modes_used_.size(), 0);
   long uncovered = 0;
-  for (int r = 0; r < height_; ++r)
-    for (int c = 0; c < width_; ++c) {
-      const Eigen::Vector3d x = H_old_new * Eigen::Vector3d(c, r, 1.0);
-      const std::size_t q = static_cast<std::size_t>(r) * width_ + c;
-      const double u = x(0) / x(2), v = x(1) / x(2);
-      if (!(u >= -0.5 && u < width_ - 0.5 && v >= -0.5 && v < height_ - 0.5)) {  // also NaN (x(2) = 0)
-        ++uncovered;
-        continue;
-      }
-      const long us = std::lround(u), vs = std::lround(v);
-      const std::size_t p = static_cast<std::size_t>(vs) * width_ + us;
-      used[q] = modes_used_[p];
-      std::copy_n(&weight_[p * K], K, &weight[q * K]);
-      std::copy_n(&variance_[p * K], K, &variance[q * K]);
-      std::copy_n(&mean_[p * K * C], K * C, &mean[q * K * C]);
+  for (std::size_t q = 0; q < source.size(); ++q) {
+    const double u = source[q](0), v = source[q](1);
+    if (!(u >= -0.5 && u < width_ - 0.5 && v >= -0.5 && v < height_ - 0.5)) {  // also NaN
+      ++uncovered;
+      continue;
     }
+    const long us = std::lround(u), vs = std::lround(v);
+    const std::size_t p = static_cast<std::size_t>(vs) * width_ + us;
+    used[q] = modes_used_[p];
+    std::copy_n(&weight_[p * K], K, &weight[q * K]);
+    std::copy_n(&variance_[p * K], K, &variance[q * K]);
+    std::copy_n(&mean_[p * K * C], K * C, &mean[q * K * C]);
+  }
   weight_.swap(weight);
   variance_.swap(variance);
   mean_.swap(mean);

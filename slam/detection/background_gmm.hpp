@@ -64,6 +64,9 @@ class BackgroundGmm {
   /// H); a pixel whose source falls outside the old image starts without modes (foreground
   /// until learnt). Returns how many pixels were uncovered so. No-op before the first frame.
   long warp(const Eigen::Matrix3d& H_new_old);
+  /// The same for any correspondence: new pixel q takes the mixture of the old pixel nearest to
+  /// source[q] (row-major over the model's size; NaN or outside: uncovered, no modes).
+  long warp(const std::vector<Eigen::Vector2d>& source);
 
   /// Pixels the last apply() found to be shadows (labelled background in its mask).
   long lastShadowPixels() const { return last_shadows_; }

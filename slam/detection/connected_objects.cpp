@@ -5,8 +5,10 @@
 
 namespace slam::detection {
 
-std::vector<DetectedObject> connectedObjects(const LabelImage& mask, const ObjectOptions& options) {
+std::vector<DetectedObject> connectedObjects(const LabelImage& mask, const ObjectOptions& options, LabelImage* kept) {
   const int w = mask.width, h = mask.height;
+  if (kept) *kept = LabelImage(w, h);
+  std::vector<int> component;  // its pixels, when `kept` is asked for
   std::vector<std::uint8_t> seen(mask.pixels(), 0);
   std::vector<int> stack;
   std::vector<DetectedObject> out;
@@ -14,6 +16,7 @@ std::vector<DetectedObject> connectedObjects(const LabelImage& mask, const Objec
     if (!mask.labels[start] || seen[start]) continue;
     seen[start] = 1;
     stack.assign(1, start);
+    component.clear();
     int area = 0, u0 = w, u1 = -1, v0 = h, v1 = -1;
     double su = 0.0, sv = 0.0;
     while (!stack.empty()) {  // flood fill
@@ -21,6 +24,7 @@ std::vector<DetectedObject> connectedObjects(const LabelImage& mask, const Objec
       stack.pop_back();
       const int r = p / w, c = p % w;
       ++area;
+      if (kept) component.push_back(p);
       su += c + 0.5;
       sv += r + 0.5;
       u0 = std::min(u0, c), u1 = std::max(u1, c), v0 = std::min(v0, r), v1 = std::max(v1, r);
@@ -37,6 +41,7 @@ std::vector<DetectedObject> connectedObjects(const LabelImage& mask, const Objec
         }
     }
     if (area < options.min_area_px) continue;
+    for (const int p : component) kept->labels[static_cast<std::size_t>(p)] = 1;
     DetectedObject o;
     o.box = Box{static_cast<double>(u0), static_cast<double>(v0), static_cast<double>(u1 - u0 + 1),
                 static_cast<double>(v1 - v0 + 1)};

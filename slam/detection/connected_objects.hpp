@@ -21,7 +21,9 @@ struct DetectedObject {
   int area_px = 0;      ///< pixels in the component
 };
 
-/// The components of `mask` (labels != 0), filtered by area.
-std::vector<DetectedObject> connectedObjects(const LabelImage& mask, const ObjectOptions& options);
+/// The components of `mask` (labels != 0), filtered by area; `kept`, when given, receives the
+/// mask of the components kept.
+std::vector<DetectedObject> connectedObjects(const LabelImage& mask, const ObjectOptions& options,
+                                             LabelImage* kept = nullptr);
 
 }  // namespace slam::detection

@@ -15,13 +15,23 @@ Eigen::Matrix3d planeHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d&
   return K * (R_c1c0 + t_c1c0 * n_c0.transpose() / d_c0) * K.inverse();
 }
 
-ImageU8 warpImage(const ImageU8& src, const Eigen::Matrix3d& H_src_dst) {
+std::vector<Eigen::Vector2d> homographyMap(int width, int height, const Eigen::Matrix3d& H_src_dst) {
+  std::vector<Eigen::Vector2d> map(static_cast<std::size_t>(width) * height);
+  for (int r = 0; r < height; ++r)
+    for (int c = 0; c < width; ++c) {
+      const Eigen::Vector3d x = H_src_dst * Eigen::Vector3d(c, r, 1.0);
+      map[static_cast<std::size_t>(r) * width + c] = Eigen::Vector2d(x(0) / x(2), x(1) / x(2));
+    }
+  return map;
+}
+
+ImageU8 remapImage(const ImageU8& src, const std::vector<Eigen::Vector2d>& source) {
   ImageU8 dst(src.width, src.height, src.channels);
   const int C = src.channels;
   for (int r = 0; r < src.height; ++r)
     for (int c = 0; c < src.width; ++c) {
-      const Eigen::Vector3d x = H_src_dst * Eigen::Vector3d(c, r, 1.0);
-      double u = x(0) / x(2), v = x(1) / x(2);
+      const Eigen::Vector2d& x = source[static_cast<std::size_t>(r) * src.width + c];
+      double u = x(0), v = x(1);
       if (!std::isfinite(u) || !std::isfinite(v)) u = v = 0.0;
       u = std::clamp(u, 0.0, src.width - 1.0);
       v = std::clamp(v, 0.0, src.height - 1.0);
@@ -38,17 +48,22 @@ ImageU8 warpImage(const ImageU8& src, const Eigen::Matrix3d& H_src_dst) {
   return dst;
 }
 
-LabelImage warpLabels(const LabelImage& src, const Eigen::Matrix3d& H_src_dst) {
+LabelImage remapLabels(const LabelImage& src, const std::vector<Eigen::Vector2d>& source) {
   LabelImage dst(src.width, src.height);
-  for (int r = 0; r < src.height; ++r)
-    for (int c = 0; c < src.width; ++c) {
-      const Eigen::Vector3d x = H_src_dst * Eigen::Vector3d(c, r, 1.0);
-      const double u = x(0) / x(2), v = x(1) / x(2);
-      if (!(u >= -0.5 && u < src.width - 0.5 && v >= -0.5 && v < src.height - 0.5)) continue;
-      dst.labels[static_cast<std::size_t>(r) * src.width + c] =
-          src.labels[static_cast<std::size_t>(std::lround(v)) * src.width + std::lround(u)];
-    }
+  for (std::size_t q = 0; q < dst.pixels(); ++q) {
+    const double u = source[q](0), v = source[q](1);
+    if (!(u >= -0.5 && u < src.width - 0.5 && v >= -0.5 && v < src.height - 0.5)) continue;
+    dst.labels[q] = src.labels[static_cast<std::size_t>(std::lround(v)) * src.width + std::lround(u)];
+  }
   return dst;
+}
+
+ImageU8 warpImage(const ImageU8& src, const Eigen::Matrix3d& H_src_dst) {
+  return remapImage(src, homographyMap(src.width, src.height, H_src_dst));
+}
+
+LabelImage warpLabels(const LabelImage& src, const Eigen::Matrix3d& H_src_dst) {
+  return remapLabels(src, homographyMap(src.width, src.height, H_src_dst));
 }
 
 }  // namespace slam::detection

@@ -5,6 +5,7 @@
 // it to the per-pixel mixtures. Pixel centres are at integer coordinates (slam::Pinhole).
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "slam/detection/image_u8.hpp"
 
@@ -29,5 +30,14 @@ ImageU8 warpImage(const ImageU8& src, const Eigen::Matrix3d& H_src_dst);
 
 /// Labels of another view, nearest pixel: dst(x) = src(round(H_src_dst x)), 0 outside.
 LabelImage warpLabels(const LabelImage& src, const Eigen::Matrix3d& H_src_dst);
+
+/// The general forms of both, for any per-pixel correspondence (e.g. through a depth map):
+/// dst pixel q samples src at source[q] (row-major, one per dst pixel of src's size; NaN: no
+/// source). remapImage clamps to the image as warpImage does (NaN sampled at (0, 0)); remapLabels
+/// gives 0 where the source is outside or NaN.
+ImageU8 remapImage(const ImageU8& src, const std::vector<Eigen::Vector2d>& source);
+LabelImage remapLabels(const LabelImage& src, const std::vector<Eigen::Vector2d>& source);
+/// source[q] = H_src_dst x_q (dehomogenised) for every pixel of a width x height view.
+std::vector<Eigen::Vector2d> homographyMap(int width, int height, const Eigen::Matrix3d& H_src_dst);
 
 }  // namespace slam::detection

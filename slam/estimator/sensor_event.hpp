@@ -23,6 +23,12 @@ struct ImageFrame {
   double t = 0.0;                                             ///< [s]
   const GrayImage* image = nullptr;                           ///< the image
   const std::vector<FeatureMeasurement>* fiducials = nullptr; ///< may be null: none
+  /// The camera pose for the moving-object mask's motion compensation, given only by a mode that
+  /// names its use of the truth (sensor.moving_mask.pose: true_camera); null: the estimate.
+  const SE3* mask_pose = nullptr;
+  /// Per pixel, the depth along the optical axis of the scene [m], for the mask's `depth`
+  /// compensation; given only by a mode that names it (the rendered depth of a known scene).
+  const std::vector<float>* mask_depth = nullptr;
 };
 
 /// One stereo observation of a landmark: left and right pixels [uL vL uR vR] of a rectified pair.

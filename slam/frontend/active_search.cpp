@@ -11,6 +11,43 @@ ActiveSearchEstimator::ActiveSearchEstimator(const Pinhole& cam, const FrontEndO
                                              const ActiveSearchOptions& options, std::unique_ptr<Estimator> inner)
     : cam_(cam), options_(options), frontend_(frontend), inner_(std::move(inner)) {
   first_new_id_ = next_new_id_ = options_.id_base;
+  if (options_.mask) mask_ = std::make_unique<detection::MovingObjectMask>(cam_.K(), *options_.mask);
+}
+
+void ActiveSearchEstimator::applyMask(const ImageFrame& image, Frame* frame) {
+  // The pose of this image: the estimator's prediction (no update yet), or the one given.
+  const std::optional<CameraEstimate> c = inner_->camera();
+  if (!image.mask_pose && !c) return;
+  const SE3 T_wc = image.mask_pose ? *image.mask_pose : c->T_wc;
+  detection::ImageU8 grey(image.image->width, image.image->height, 1);
+  grey.data = image.image->pixels;
+  mask_->process(grey, T_wc.R, T_wc.t, image.mask_depth);
+  std::vector<FeatureMeasurement> kept;
+  kept.reserve(frame->features.size());
+  for (const FeatureMeasurement& m : frame->features) {
+    if (m.id < options_.id_base) {  // fiducials are not image tracks
+      kept.push_back(m);
+      continue;
+    }
+    const bool inside = mask_->inside(m.uv.x(), m.uv.y());
+    const FeatureRole role = inner_->role(m.id);
+    int& run = inside_run_[m.id];
+    run = inside ? run + 1 : 0;
+    const bool called = run >= options_.mask_frames && role != FeatureRole::Tracked;
+    if (called) masked_ids_.insert(m.id);
+    if (!options_.mask_gates || role == FeatureRole::Tracked) {
+      kept.push_back(m);
+    } else if (role == FeatureRole::Mapped || role == FeatureRole::KnownTarget) {
+      if (inside) ++mask_counts_.held_mapped;
+      else kept.push_back(m);
+    } else if (called || withheld_ids_.count(m.id)) {
+      // Not mapped and called moving: never initialised.
+      if (withheld_ids_.insert(m.id).second) ++mask_counts_.withheld_new;
+    } else if (!inside) {
+      kept.push_back(m);
+    }
+  }
+  frame->features = std::move(kept);
 }
 
 bool ActiveSearchEstimator::process(const SensorEvent& event) {
@@ -23,7 +60,10 @@ bool ActiveSearchEstimator::process(const SensorEvent& event) {
   SensorEvent frame_event;
   frame_event.t = event.t;
   frame_event.sensor = event.sensor;
-  frame_event.data = track(*image);
+  Frame tracked = track(*image);
+  tracked_.assign(tracked.features.begin(), tracked.features.end());
+  if (mask_) applyMask(*image, &tracked);
+  frame_event.data = std::move(tracked);
   last_ = std::get<Frame>(frame_event.data);
   inner_->process(frame_event);
   if (!inner_->health().diverged) {
@@ -35,7 +75,8 @@ bool ActiveSearchEstimator::process(const SensorEvent& event) {
   // The front end stops following what the estimator has no more use for.
   std::vector<int> drop;
   for (const FeatureTrack& t : frontend_.tracks())
-    if (inner_->discarded(t.id + options_.id_base)) drop.push_back(t.id);
+    if (inner_->discarded(t.id + options_.id_base) || withheld_ids_.count(t.id + options_.id_base)) drop.push_back(t.id);
+  for (const int id : drop) inside_run_.erase(id + options_.id_base);
   for (const int id : drop) frontend_.drop(id);
   return true;
 }

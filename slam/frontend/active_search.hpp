@@ -12,9 +12,11 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <vector>
 
+#include "slam/detection/moving_object_mask.hpp"
 #include "slam/estimator/estimator.hpp"
 #include "slam/frontend/feature_frontend.hpp"
 
@@ -29,6 +31,22 @@ struct ActiveSearchOptions {
   /// last pixel moved by the predicted camera rotation [px]; typical 10-15.
   double search_radius_px = 12.0;
   int id_base = kFrontEndIdBase;  ///< feature id of front-end track 0
+  /// A moving-object mask computed on every image (docs/detection.md, section 6); unset: none.
+  std::optional<detection::MovingObjectMaskOptions> mask;
+  /// With a mask: keep the tracks inside it from the estimator (false: the mask is computed
+  /// and reported only). A track the estimator has not mapped is not given to it while it lies
+  /// inside the mask, and after `mask_frames` consecutive frames inside it never will be (it is
+  /// dropped: not initialised); a mapped feature inside the mask is held out of that frame's
+  /// update; a feature the estimator tracks as moving is given as usual.
+  bool mask_gates = false;
+  /// Consecutive frames inside the mask after which a track is called moving; typical 2-5.
+  int mask_frames = 3;
+};
+
+/// What the mask did to the tracks over a run.
+struct MaskGateCounts {
+  long held_mapped = 0;   ///< measurements of mapped features held out of the update
+  long withheld_new = 0;  ///< tracks never given to the estimator (inside the mask before being mapped)
 };
 
 class ActiveSearchEstimator : public Estimator {
@@ -49,6 +67,15 @@ class ActiveSearchEstimator : public Estimator {
   bool detectedInLastFrame(int id) const { return id >= first_new_id_ && id < next_new_id_; }
   /// Wall-clock seconds in the front end (not deterministic).
   double frontEndSeconds() const { return frontend_seconds_; }
+  /// Every track measured in the last image, whether given to the estimator or not (without a
+  /// gating mask: the tracks of lastFrame()).
+  const std::vector<FeatureMeasurement>& lastTracked() const { return tracked_; }
+  /// The moving-object mask (null without one).
+  const detection::MovingObjectMask* mask() const { return mask_.get(); }
+  /// Feature ids the mask has called moving: inside it for ActiveSearchOptions::mask_frames
+  /// consecutive frames (before being mapped, or while mapped).
+  const std::set<int>& maskedIds() const { return masked_ids_; }
+  const MaskGateCounts& maskCounts() const { return mask_counts_; }
 
   std::string name() const override { return inner_->name(); }
   void advance(double t) override { inner_->advance(t); }
@@ -71,6 +98,8 @@ class ActiveSearchEstimator : public Estimator {
 
  private:
   Frame track(const ImageFrame& image);
+  /// The mask of the image and the tracks it keeps from the estimator (removed from `frame`).
+  void applyMask(const ImageFrame& image, Frame* frame);
   Pinhole cam_;
   ActiveSearchOptions options_;
   FrontEnd frontend_;
@@ -80,6 +109,12 @@ class ActiveSearchEstimator : public Estimator {
   std::map<int, std::pair<SE3, Eigen::Vector2d>> detected_from_;  // feature id -> (camera estimate, pixel)
   int first_new_id_ = 0, next_new_id_ = 0;  // feature ids detected in the last image: [first, next)
   double frontend_seconds_ = 0.0;
+  std::unique_ptr<detection::MovingObjectMask> mask_;
+  std::vector<FeatureMeasurement> tracked_;
+  std::set<int> masked_ids_;    // feature ids the mask called moving
+  std::set<int> withheld_ids_;  // ... of which those never given to the estimator
+  std::map<int, int> inside_run_;  // feature id -> consecutive frames inside the mask
+  MaskGateCounts mask_counts_;
 };
 
 }  // namespace slam
