@@ -6,6 +6,8 @@
 #include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <stdexcept>
+#include <vector>
 
 #include "slam/detection/moving_object_mask.hpp"
 
@@ -36,10 +38,12 @@ double patchTexture(double x, double y) { return 128 + 90 * std::cos(11.0 * x - 
 
 // The floor seen from (R_wc, t_wc), with a 0.4 m square patch centred at `patch` (its texture
 // moves with it), and the truth mask of the patch.
-ImageU8 render(const Eigen::Matrix3d& R_wc, const Eigen::Vector3d& t_wc, const Eigen::Vector2d& patch, LabelImage* truth) {
+ImageU8 render(const Eigen::Matrix3d& R_wc, const Eigen::Vector3d& t_wc, const Eigen::Vector2d& patch, LabelImage* truth,
+               std::vector<float>* depth = nullptr) {
   const Eigen::Matrix3d Kinv = intrinsics().inverse();
   ImageU8 img(kW, kH, 1);
   *truth = LabelImage(kW, kH);
+  if (depth) depth->assign(static_cast<std::size_t>(kW) * kH, 0.0f);
   for (int v = 0; v < kH; ++v)
     for (int u = 0; u < kW; ++u) {
       const Eigen::Vector3d d = R_wc * (Kinv * Eigen::Vector3d(u, v, 1));
@@ -50,6 +54,7 @@ ImageU8 render(const Eigen::Matrix3d& R_wc, const Eigen::Vector3d& t_wc, const E
       const double g = on ? patchTexture(q.x(), q.y()) : floorTexture(p.x(), p.y());
       img.data[static_cast<std::size_t>(v) * kW + u] = static_cast<std::uint8_t>(std::lround(std::clamp(g, 0.0, 255.0)));
       truth->labels[static_cast<std::size_t>(v) * kW + u] = on;
+      if (depth) (*depth)[static_cast<std::size_t>(v) * kW + u] = static_cast<float>((R_wc.transpose() * (p - t_wc)).z());
     }
   return img;
 }
@@ -76,8 +81,9 @@ Score run(Compensation c, int frames = 60) {
     const Eigen::Vector3d t(0.01 * k, 0.0, 1.5);
     const Eigen::Vector2d patch = k < 30 ? Eigen::Vector2d(-20, 0) : Eigen::Vector2d(1.8 + 0.01 * k, -0.6 + 0.02 * (k - 30));
     LabelImage truth;
-    const ImageU8 img = render(R, t, patch, &truth);
-    const LabelImage& m = mask.process(img, R, t);
+    std::vector<float> depth;
+    const ImageU8 img = render(R, t, patch, &truth, &depth);
+    const LabelImage& m = mask.process(img, R, t, &depth);
     s.references += mask.report().new_reference ? 1 : 0;
     if (std::isfinite(mask.report().registration_rms)) {
       s.registration += mask.report().registration_rms;
@@ -100,6 +106,8 @@ TEST_CASE("moving-object mask: the ground homography registers a translating cam
   const Score ground = run(Compensation::kGround);
   const Score rotation = run(Compensation::kRotation);
   const Score none = run(Compensation::kNone);
+  const Score depth = run(Compensation::kDepth);  // the floor's exact depth: the same map as the ground's
+  INFO("depth F " << depth.f() << " fp " << depth.fp << " reg " << depth.registration);
   INFO("ground F " << ground.f() << " fp " << ground.fp << " refs " << ground.references << " reg " << ground.registration);
   INFO("rotation F " << rotation.f() << " fp " << rotation.fp << " refs " << rotation.references << " reg " << rotation.registration);
   INFO("none F " << none.f() << " fp " << none.fp << " reg " << none.registration);
@@ -114,6 +122,8 @@ TEST_CASE("moving-object mask: the ground homography registers a translating cam
   CHECK(ground.registration < 3.0);
   CHECK(rotation.registration > 2 * ground.registration);
   CHECK(none.registration > 2 * ground.registration);
+  CHECK(std::abs(depth.f() - ground.f()) < 0.05);
+  CHECK(depth.registration < 3.0);
 }
 
 TEST_CASE("moving-object mask: a still camera needs no new reference and the graph cut agrees with ICM", "[unit][detection]") {
@@ -143,6 +153,14 @@ TEST_CASE("moving-object mask: a still camera needs no new reference and the gra
   CHECK(refs == 1);
   CHECK(fg > 10000);
   CHECK(differ < fg / 50);
+  // Depth compensation without a depth map of the image's size is a caller's error.
+  o.compensation = Compensation::kDepth;
+  MovingObjectMask by_depth(intrinsics(), o);
+  LabelImage truth;
+  const ImageU8 img = render(R, t, Eigen::Vector2d(2.0, 0.0), &truth);
+  CHECK_THROWS_AS(by_depth.process(img, R, t), std::invalid_argument);
+  const std::vector<float> short_depth(10, 1.0f);
+  CHECK_THROWS_AS(by_depth.process(img, R, t, &short_depth), std::invalid_argument);
 }
 
 TEST_CASE("dilateSquare is the max over a (2r+1)-square", "[unit][detection]") {
