@@ -62,12 +62,12 @@ TEST_CASE("moving-mask keys are read and checked", "[image][unit][detection]") {
   CHECK(refused({"sensor.type=image", "sensor.moving_cue=masks"}, "sensor.moving_cue", "did you mean 'mask'"));
   CHECK(refused({"sensor.type=image", "sensor.moving_mask={compensation: plane}"}, "sensor.moving_mask.compensation",
                 "expected one of"));
-  CHECK(refused({"sensor.type=image", "sensor.moving_mask={frames: 0}"}, "sensor.moving_mask.frames", ">= 1"));
+  CHECK(refused({"sensor.type=image", "sensor.moving_mask={frames: 0}"}, "sensor.moving_mask.frames", "must be in [1, 10000]"));
 }
 
 TEST_CASE("a scored-only mask leaves the estimate unchanged, a gating one withholds tracks deterministically",
           "[image][scenario][detection]") {
-  // 1.5 s of room_walkers from images (45 frames), seed 7, run 0.
+  // 1.5 s of room_walkers from images (frames 0-45), seed 7, run 0.
   const std::vector<std::string> base = {"duration=1.5", "sensor.type=image", "sensor.moving_mask={score_from_frame: 10}"};
   const sim::RunResult plain = sim::runEstimator(load({"duration=1.5", "sensor.type=image"}), sim::RunOptions{});
   const sim::RunResult scored = sim::runEstimator(load(base), sim::RunOptions{});
@@ -81,7 +81,7 @@ TEST_CASE("a scored-only mask leaves the estimate unchanged, a gating one withho
   }
   CHECK(scored.mask->held_mapped == 0);
   CHECK(scored.mask->withheld_new == 0);
-  CHECK(scored.mask->frames_scored == 35);
+  CHECK(scored.mask->frames_scored == 36);  // frames 10-45
   CHECK(scored.mask->new_references >= 1);
   CHECK(scored.mask->pixel_tp > 0);  // walkers are in view and partly found
 
