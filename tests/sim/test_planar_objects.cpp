@@ -119,6 +119,34 @@ TEST_CASE("a moving object pushes the still robot and blocks its view of a pole"
   CHECK(blocked.occluded(slam::Vec2(5.0, 0.0), 0));
 }
 
+TEST_CASE("a walker of bounded acceleration brakes for the robot instead of pushing it", "[planar][unit][box2d]") {
+  // The walker of the push test with behaviour.max_accel = 2 m/s^2 (docs/bot.md 17.6): it
+  // brakes for the still robot, a body it can collide with, and stops short of it; with
+  // objects_collide false the robot is not in its way and it walks through.
+  sim::ObjectConfig w = walker("walker", Eigen::Vector2d(3.0, 0.0));
+  w.behaviour.type = sim::BehaviourConfig::Type::ConstantVelocity;
+  w.behaviour.velocity = Eigen::Vector2d(-1.0, 0.0);
+  w.behaviour.max_accel = 2.0;
+  sim::PlanarRobotBody robot(slam::Vec3::Zero(), {}, {}, {}, {w}, 1, 0);
+  double fastest = 0.0;
+  for (int k = 0; k < 60; ++k) {
+    robot.driveUnicycle(0.0, 0.0, 0.1);
+    fastest = std::max(fastest, -robot.objectStates()[0].v_w.x());
+  }
+  CHECK(robot.objectCollisionSteps() == 0);
+  CHECK(robot.pose().head<2>().norm() == 0.0);
+  CHECK(fastest == Approx(1.0).margin(1e-3));  // it reached its walking speed first
+  const double front = robot.objectStates()[0].p_w.x() - 0.25;  // the walker's face towards the robot
+  CHECK(front > 0.3);
+  CHECK(front < 0.3 + 0.2);
+  CHECK(std::abs(robot.objectStates()[0].v_w.x()) < 0.05);
+  sim::PlanarRobotBodyOptions ghost;
+  ghost.objects_collide = false;
+  sim::PlanarRobotBody through(slam::Vec3::Zero(), {}, {}, ghost, {w}, 1, 0);
+  for (int k = 0; k < 60; ++k) through.driveUnicycle(0.0, 0.0, 0.1);
+  CHECK(through.objectStates()[0].p_w.x() < -2.0);
+}
+
 TEST_CASE("robot.objects in huang_circles: truth per scan, collisions counted, occluded returns, the schema's refusals",
           "[planar][scenario][box2d]") {
   // A walker going back and forth across the circle (centre (0, 8), radius 8 m) along y = 8,
