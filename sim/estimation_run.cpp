@@ -427,7 +427,7 @@ void writeRunDirectory(const Scenario& scenario, const RunResult& r, const std::
     for (std::size_t k = 0; k < r.planar_body->objects.size(); ++k)
       for (std::size_t i = 0; i < r.planar_body->objects[k].size(); ++i) {
         const ObjectState& o = r.planar_body->objects[k][i];
-        f.printf("%zu,%.17g,%zu,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", k, r.planar_body->t[k], i,
+        f.printf("%zu,%.17g,%zu,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", k, r.frames[k].t, i,
                  oc[i].name.c_str(), o.p_w.x(), o.p_w.y(), o.yaw, o.v_w.x(), o.v_w.y(), o.yaw_rate);
       }
     f.close();

@@ -116,10 +116,10 @@ struct RunResult {
   std::optional<slam::AssociationCounts> association;
   /// A planar robot with truth: box2d (docs/planar-slam.md, section 15.5): the control steps in
   /// which it touched something and those in which it touched a moving object; with
-  /// robot.objects their states at every scan (truth_objects.csv), frame by frame.
+  /// robot.objects their states at every scan (truth_objects.csv), frame by frame (the frames'
+  /// times are those of `frames`).
   struct PlanarBody {
     int collision_steps = 0, object_collision_steps = 0;
-    std::vector<double> t;                               ///< per frame [s]
     std::vector<std::vector<ObjectState>> objects;       ///< per frame, per object
   };
   std::optional<PlanarBody> planar_body;

@@ -56,7 +56,6 @@ RunResult runEstimator(const Scenario& scenario, const RunOptions& options) {
       b.collision_steps = source.collisionSteps();
       b.object_collision_steps = source.objectCollisionSteps();
       b.objects = source.objectStates();
-      for (std::size_t k = 0; k < b.objects.size(); ++k) b.t.push_back(source.frameTimeOf(static_cast<int>(k)));
     }
     return r;
   }

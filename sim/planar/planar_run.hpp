@@ -45,7 +45,6 @@ class PlanarRun : public RunSource {
   /// robot.objects: their planar states at every frame (scan), frame by frame (a_w and yaw_acc
   /// zero); empty without objects.
   const std::vector<std::vector<ObjectState>>& objectStates() const { return object_states_; }
-  double frameTimeOf(int frame) const { return frames_[static_cast<std::size_t>(frame)].t; }
 
  private:
   struct FrameData {
